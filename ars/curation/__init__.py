@@ -1,0 +1,5 @@
+"""Chunk curation: selection rules over progress curves (pure) and the ``python -m ars.curation`` CLI."""
+
+from ars.curation.rules import RULES, SELECTION_COLUMNS, RuleConfig, RuleError, Selection, select
+
+__all__ = ["RULES", "SELECTION_COLUMNS", "RuleConfig", "RuleError", "Selection", "select"]

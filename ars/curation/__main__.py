@@ -1,0 +1,70 @@
+"""``python -m ars.curation progress=IN.parquet horizon=H rule=zero|stage bins=B alpha=A out=OUT.parquet``
+
+Reads a progress table (see :mod:`ars.progress_table`), applies the rule, writes the selection table
+(``episode_index, frame_index, progress, delta, kept, source``) to ``out`` and its summary to
+``<out without .parquet>.summary.json``. Demo rows (``source == "demo"``) are always kept.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from ars import atomic, progress_table
+from ars.cli_args import Arg, parse_or_exit
+from ars.curation.rules import RULES, RuleConfig, RuleError, select
+from ars.curve import CurveError
+
+SPEC = {
+    "progress": Arg(str, help="input progress parquet"),
+    "out": Arg(str, help="output selection parquet"),
+    "horizon": Arg(int, help="chunk horizon H in frames"),
+    "rule": Arg(str, "zero", "selection rule", choices=RULES),
+    "bins": Arg(int, 8, "stage rule: number of progress bins B"),
+    "alpha": Arg(float, 0.3, "stage rule: fraction kept per bin"),
+    "require_positive": Arg(bool, False, "stage rule: also require delta > 0"),
+    "include_tail": Arg(bool, False, "also use starts whose t+H passes the last frame"),
+    "scale": Arg(int, 0, "points scale when the file has 'points' but no metadata (0 = from the file)"),
+}
+USAGE = "python -m ars.curation progress=IN.parquet horizon=H rule=zero|stage [bins=B alpha=A] out=OUT.parquet"
+
+
+def main(argv: list[str]) -> int:
+    a = parse_or_exit(argv, SPEC, USAGE)
+    try:
+        rule = RuleConfig(
+            name=a["rule"],
+            horizon=a["horizon"],
+            bins=a["bins"],
+            alpha=a["alpha"],
+            require_positive=a["require_positive"],
+            include_tail=a["include_tail"],
+        )
+        try:
+            df, scale = progress_table.read(Path(a["progress"]))
+        except CurveError:
+            if not a["scale"]:
+                raise
+            import pandas as pd
+
+            df, scale = pd.read_parquet(a["progress"]), a["scale"]
+        if a["scale"]:
+            scale = a["scale"]
+        sel = select(progress_table.to_curves(df, scale), rule)
+    except (RuleError, CurveError, FileNotFoundError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    out = Path(a["out"])
+    atomic.write_parquet(out, sel.table)
+    summary_path = out.with_name(out.name.removesuffix(".parquet") + ".summary.json")
+    atomic.write_json(summary_path, sel.summary)
+    for w in sel.summary["warnings"]:
+        print(f"warning: {w}", file=sys.stderr)
+    print(json.dumps({k: sel.summary[k] for k in ("rule", "retained_ratio", "rollout_candidates")}))
+    print(f"wrote {out} and {summary_path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

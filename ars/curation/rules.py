@@ -1,0 +1,294 @@
+"""Chunk-selection rules over progress curves (`sec:progress-guided-policy-learning`).
+
+For a chunk starting at t with horizon H, Δ_t = p_{t+H} − p_t (`eq:progress-chunk-score`); a rule decides
+I_t ∈ {0, 1} (`eq:progress-chunk-weight`). Rules apply to rollout candidates; demo chunks are always kept.
+When every rollout curve carries integer points, Δ_t, bins and ties are computed in integers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+import pandas as pd
+
+from ars.curve import Curve
+
+RULES = ("none", "success_only", "zero", "stage")
+
+SELECTION_COLUMNS = ["episode_index", "frame_index", "progress", "delta", "kept", "source"]
+
+
+class RuleError(ValueError):
+    """Invalid rule settings; the message names the key and what is accepted."""
+
+
+@dataclass(frozen=True)
+class RuleConfig:
+    """Settings of a selection rule.
+
+    Attributes:
+        name: one of RULES.
+        horizon: H, chunk length in frames (>= 1).
+        bins: B, number of equal-width progress bins (stage rule).
+        alpha: fraction of candidates kept per bin (stage rule), in (0, 1].
+        require_positive: stage rule only keeps chunks with Δ_t > 0 as well.
+        include_tail: also take starts t with t + H past the last frame (Δ_t then uses the last frame).
+    """
+
+    name: str = "zero"
+    horizon: int = 10
+    bins: int = 8
+    alpha: float = 0.3
+    require_positive: bool = False
+    include_tail: bool = False
+
+    def __post_init__(self) -> None:
+        if self.name not in RULES:
+            raise RuleError(f"rule={self.name!r} is unknown; known rules: {', '.join(RULES)}")
+        if not isinstance(self.horizon, int) or isinstance(self.horizon, bool) or self.horizon < 1:
+            raise RuleError(f"horizon must be an integer >= 1, got {self.horizon!r}")
+        if not isinstance(self.bins, int) or isinstance(self.bins, bool) or self.bins < 1:
+            raise RuleError(f"bins must be an integer >= 1, got {self.bins!r}")
+        if not (0.0 < float(self.alpha) <= 1.0):
+            raise RuleError(f"alpha must lie in (0, 1], got {self.alpha!r}")
+
+
+@dataclass(frozen=True)
+class Candidates:
+    """Chunk starts of one episode. frames: int (N,); p: float (N,) p_t; delta: float (N,) Δ_t;
+    p_points, delta_points: int (N,) or None when the curve has no points."""
+
+    frames: np.ndarray
+    p: np.ndarray
+    delta: np.ndarray
+    p_points: np.ndarray | None
+    delta_points: np.ndarray | None
+
+
+def candidates(curve: Curve, horizon: int, include_tail: bool = False) -> Candidates:
+    """Candidate chunk starts: t with t + H <= T, or with include_tail every t < T (t + H clipped to T).
+
+    A single-frame episode (T = 0) has no candidates; an episode shorter than H has none unless include_tail.
+    """
+    last = curve.last_frame
+    stop = last if include_tail else last - horizon + 1
+    frames = np.arange(max(stop, 0), dtype=np.int64)
+    ends = np.minimum(frames + horizon, last)
+    p = curve.progress[frames]
+    delta = curve.progress[ends] - p
+    if curve.points is None:
+        return Candidates(frames, p, delta, None, None)
+    pp = curve.points[frames]
+    return Candidates(frames, p, delta, pp, curve.points[ends] - pp)
+
+
+def bin_index(p: np.ndarray, bins: int, points: np.ndarray | None = None, scale: int | None = None) -> np.ndarray:
+    """Bin k of each p_t for half-open bins [k/B, (k+1)/B), with p = 1 in the last bin.
+
+    In points: k = floor(points * B / scale), computed in integers.
+    """
+    if points is not None:
+        assert scale is not None
+        k = (np.asarray(points, dtype=np.int64) * bins) // int(scale)
+    else:
+        k = np.floor(np.asarray(p, dtype=np.float64) * bins).astype(np.int64)
+    return np.clip(k, 0, bins - 1)
+
+
+def keep_count(alpha: float, n: int) -> int:
+    """round(α·n), halves rounded up, computed exactly on the decimal value of α (0.3·10 is 3, 0.5·5 is 3)."""
+    return int(Fraction(str(alpha)) * n + Fraction(1, 2))
+
+
+@dataclass
+class Selection:
+    """Result of a rule: the per-candidate table (SELECTION_COLUMNS) and the summary dict."""
+
+    table: pd.DataFrame
+    summary: dict
+
+
+def select(
+    curves: list[Curve],
+    rule: RuleConfig,
+    demo_episodes: list[tuple[int, int]] | None = None,
+    failed_episodes: list[int] | None = None,
+) -> Selection:
+    """Apply ``rule`` to the rollout curves; keep every demo chunk.
+
+    Args:
+        curves: scored curves. Rollout curves are judged by the rule; demo curves (scored with
+            score_demos=true) are kept whole, with their progress recorded.
+        demo_episodes: (episode_index, last_frame) of demo episodes that were not scored; all their
+            candidate chunks are kept with NaN progress and delta.
+        failed_episodes: rollout episodes whose scorer failed; left out of the pool and counted.
+
+    Returns:
+        Selection with one row per candidate chunk and a summary holding ``retained_ratio``
+        (micro-averaged over rollout candidates; None when there are none) and ``rule``.
+    """
+    rollouts = [c for c in curves if c.source == "rollout"]
+    demos = [c for c in curves if c.source == "demo"]
+    use_points = bool(rollouts) and all(c.points is not None for c in rollouts)
+    scales = {c.scale for c in rollouts if c.points is not None}
+    if use_points and len(scales) != 1:
+        raise RuleError(f"rollout curves mix point scales {sorted(scales)}; one scorer per selection")
+    scale = scales.pop() if use_points else None
+
+    parts: list[pd.DataFrame] = []
+    for c in rollouts:
+        cand = candidates(c, rule.horizon, rule.include_tail)
+        d = cand.delta_points if use_points else cand.delta
+        parts.append(
+            pd.DataFrame(
+                {
+                    "episode_index": np.full(cand.frames.size, c.episode_index, dtype=np.int64),
+                    "frame_index": cand.frames,
+                    "progress": cand.p,
+                    "delta": cand.delta,
+                    "kept": False,
+                    "source": "rollout",
+                    "_d": d,
+                    "_pp": cand.p_points if use_points else np.zeros(cand.frames.size, np.int64),
+                    "_outcome": c.outcome,
+                }
+            )
+        )
+    roll = pd.concat(parts, ignore_index=True) if parts else _empty(extra=True)
+    bins_report = None
+    if len(roll):
+        roll = roll.sort_values(["episode_index", "frame_index"], kind="stable").reset_index(drop=True)
+        if rule.name == "none":
+            roll["kept"] = True
+        elif rule.name == "zero":
+            roll["kept"] = roll["_d"].to_numpy() > 0
+        elif rule.name == "success_only":
+            missing = sorted(set(roll.loc[roll["_outcome"].isna(), "episode_index"]))
+            if missing:
+                raise RuleError(
+                    f"rule=success_only needs an outcome label for every rollout; episodes without one: "
+                    f"{missing[:10]} (set dataset.outcome to a per-frame feature or a per-episode table)"
+                )
+            roll["kept"] = roll["_outcome"].astype(bool).to_numpy()
+        else:
+            kept, bins_report = _stage(roll, rule, scale if use_points else None)
+            roll["kept"] = kept
+
+    demo_parts = [_demo_rows(c.episode_index, c, rule) for c in demos]
+    demo_parts += [_demo_rows(ep, None, rule, last) for ep, last in (demo_episodes or [])]
+    table = pd.concat(
+        [roll[SELECTION_COLUMNS]] + [p for p in demo_parts if len(p)], ignore_index=True
+    ) if (len(roll) or demo_parts) else _empty()
+    table = table.astype({"episode_index": "int64", "frame_index": "int64", "kept": "bool"})
+    summary = _summary(roll, table, rule, bins_report, failed_episodes or [], use_points, scale)
+    return Selection(table=table[SELECTION_COLUMNS], summary=summary)
+
+
+def _stage(roll: pd.DataFrame, rule: RuleConfig, scale: int | None) -> tuple[np.ndarray, list[dict]]:
+    """Top round(α·n) by Δ_t within each bin of p_t; ties by (episode_index, frame_index) ascending."""
+    k = bin_index(roll["progress"].to_numpy(), rule.bins, roll["_pp"].to_numpy() if scale else None, scale)
+    d = roll["_d"].to_numpy()
+    kept = np.zeros(len(roll), dtype=bool)
+    report = []
+    for b in range(rule.bins):
+        idx = np.flatnonzero(k == b)  # already in (episode, frame) order
+        n = idx.size
+        m = keep_count(rule.alpha, n)
+        # Stable sort on -Δ keeps the (episode, frame) order among equal Δ.
+        order = idx[np.argsort(-d[idx], kind="stable")] if n else idx
+        chosen = order[:m]
+        if rule.require_positive:
+            chosen = chosen[d[chosen] > 0]
+        kept[chosen] = True
+        thr = None
+        if chosen.size:
+            t = d[chosen].min()
+            thr = int(t) if scale else float(t)
+        report.append(
+            {
+                "bin": b,
+                "low": b / rule.bins,
+                "high": (b + 1) / rule.bins,
+                "candidates": int(n),
+                "kept": int(chosen.size),
+                "threshold": thr,
+            }
+        )
+    return kept, report
+
+
+def _demo_rows(episode: int, curve: Curve | None, rule: RuleConfig, last: int | None = None) -> pd.DataFrame:
+    if curve is not None:
+        cand = candidates(curve, rule.horizon, rule.include_tail)
+        frames, p, delta = cand.frames, cand.p, cand.delta
+    else:
+        assert last is not None
+        stop = last if rule.include_tail else last - rule.horizon + 1
+        frames = np.arange(max(stop, 0), dtype=np.int64)
+        p = delta = np.full(frames.size, np.nan)
+    return pd.DataFrame(
+        {
+            "episode_index": np.full(frames.size, episode, dtype=np.int64),
+            "frame_index": frames,
+            "progress": p,
+            "delta": delta,
+            "kept": True,
+            "source": "demo",
+        }
+    )
+
+
+def _empty(extra: bool = False) -> pd.DataFrame:
+    cols = {
+        "episode_index": pd.Series(dtype="int64"),
+        "frame_index": pd.Series(dtype="int64"),
+        "progress": pd.Series(dtype="float64"),
+        "delta": pd.Series(dtype="float64"),
+        "kept": pd.Series(dtype="bool"),
+        "source": pd.Series(dtype="object"),
+    }
+    if extra:
+        cols |= {"_d": pd.Series(dtype="float64"), "_pp": pd.Series(dtype="int64"), "_outcome": pd.Series()}
+    return pd.DataFrame(cols)
+
+
+def _summary(
+    roll: pd.DataFrame,
+    table: pd.DataFrame,
+    rule: RuleConfig,
+    bins_report: list[dict] | None,
+    failed: list[int],
+    use_points: bool,
+    scale: int | None,
+) -> dict:
+    n = len(roll)
+    kept = int(roll["kept"].sum()) if n else 0
+    warnings = []
+    if n == 0:
+        warnings.append(
+            "no rollout candidates: every rollout is shorter than the horizon, failed to score, or absent; "
+            "retained_ratio is null"
+        )
+    demo_rows = table[table["source"] == "demo"]
+    return {
+        "rule": rule.name,
+        "horizon": rule.horizon,
+        "bins": rule.bins if rule.name == "stage" else None,
+        "alpha": rule.alpha if rule.name == "stage" else None,
+        "require_positive": rule.require_positive if rule.name == "stage" else None,
+        "include_tail": rule.include_tail,
+        "units": f"points/{scale}" if use_points else "float",
+        "retained_ratio": (kept / n) if n else None,
+        "rollout_candidates": n,
+        "rollout_kept": kept,
+        "rollout_episodes": int(roll["episode_index"].nunique()) if n else 0,
+        "zero_delta_fraction": float((roll["_d"].to_numpy() == 0).mean()) if n else None,
+        "demo_chunks": int(len(demo_rows)),
+        "demo_episodes": int(demo_rows["episode_index"].nunique()),
+        "failed_episodes": sorted(int(e) for e in failed),
+        "n_failed_episodes": len(failed),
+        "per_bin": bins_report,
+        "warnings": warnings,
+    }

@@ -1,0 +1,1 @@
+"""Simulation: ManiSkill demo scenes and data generation (LIBERO evaluation comes later)."""

@@ -1,0 +1,207 @@
+"""Selection rules on hand-made curves: candidates, zero, stage bins, ties, integer points, edge episodes."""
+
+import numpy as np
+import pytest
+
+from ars.curation.rules import RuleConfig, RuleError, bin_index, candidates, keep_count, select
+from ars.curve import Curve, CurveError
+
+
+def curve(ep, values, source="rollout", outcome=None, points=False):
+    v = np.asarray(values)
+    if points:
+        return Curve(ep, v / 1000.0, v.astype(np.int64), 1000, source, outcome)
+    return Curve(ep, v.astype(float), source=source, outcome=outcome)
+
+
+def kept_frames(sel, ep):
+    t = sel.table
+    return t[(t.episode_index == ep) & t.kept].frame_index.tolist()
+
+
+def test_candidates_stop_at_last_frame_minus_horizon():
+    c = curve(0, [0.0, 0.1, 0.2, 0.2, 0.5, 0.4])  # T = 5
+    cand = candidates(c, horizon=2)
+    assert cand.frames.tolist() == [0, 1, 2, 3]
+    assert np.allclose(cand.delta, [0.2, 0.1, 0.3, 0.2])
+
+
+def test_include_tail_uses_last_frame_past_the_end():
+    c = curve(0, [0.0, 0.1, 0.2, 0.2, 0.5, 0.4])
+    cand = candidates(c, horizon=2, include_tail=True)
+    assert cand.frames.tolist() == [0, 1, 2, 3, 4]
+    assert cand.delta[-1] == pytest.approx(0.4 - 0.5)
+
+
+def test_single_frame_and_short_episodes_have_no_candidates():
+    assert candidates(curve(0, [0.5]), 1).frames.size == 0
+    assert candidates(curve(0, [0.0, 0.2, 0.4]), 3).frames.size == 0
+    assert candidates(curve(0, [0.0, 0.2, 0.4]), 3, include_tail=True).frames.tolist() == [0, 1]
+    assert candidates(curve(0, [0.5]), 1, include_tail=True).frames.size == 0
+
+
+def test_no_candidates_gives_null_ratio_and_warning():
+    sel = select([curve(0, [0.5]), curve(1, [0.0, 1.0])], RuleConfig("zero", horizon=3))
+    assert sel.summary["retained_ratio"] is None
+    assert sel.summary["warnings"] and "no rollout candidates" in sel.summary["warnings"][0]
+    assert len(sel.table) == 0
+
+
+def test_zero_rule_keeps_strict_increases_only():
+    sel = select([curve(0, [0.0, 0.2, 0.2, 0.2, 0.1, 0.3])], RuleConfig("zero", horizon=1))
+    # deltas: +0.2, 0, 0, -0.1, +0.2
+    assert kept_frames(sel, 0) == [0, 4]
+    assert sel.summary["retained_ratio"] == pytest.approx(2 / 5)
+    assert sel.summary["zero_delta_fraction"] == pytest.approx(2 / 5)
+
+
+def test_flat_curve_keeps_nothing_under_zero_and_all_under_none():
+    flat = [curve(0, [0.4] * 6)]
+    assert select(flat, RuleConfig("zero", horizon=2)).summary["retained_ratio"] == 0.0
+    assert select(flat, RuleConfig("none", horizon=2)).summary["retained_ratio"] == 1.0
+
+
+def test_zero_rule_in_integer_points():
+    # 0.3 - 0.299 in floats is 0.0010000000000000009; in points it is exactly 1.
+    c = curve(0, [299, 300, 300], points=True)
+    sel = select([c], RuleConfig("zero", horizon=1))
+    assert kept_frames(sel, 0) == [0]
+    assert sel.summary["units"] == "points/1000"
+
+
+def test_micro_average_over_episodes():
+    a = curve(0, [0.0, 0.1, 0.2, 0.3])  # 3 candidates at H=1, all kept
+    b = curve(1, [0.5] * 8)  # 7 candidates, none kept
+    sel = select([a, b], RuleConfig("zero", horizon=1))
+    assert sel.summary["retained_ratio"] == pytest.approx(3 / 10)  # not (1 + 0) / 2
+
+
+def test_bins_half_open_with_one_in_last_bin():
+    p = np.array([0.0, 0.124, 0.125, 0.5, 0.999, 1.0])
+    assert bin_index(p, 8).tolist() == [0, 0, 1, 4, 7, 7]
+    pts = np.array([0, 124, 125, 500, 999, 1000])
+    assert bin_index(None, 8, pts, 1000).tolist() == [0, 0, 1, 4, 7, 7]
+
+
+def test_bins_in_points_avoid_float_error():
+    # 0.57 * 100 is 56.99999999999999 in floats; 570 points is exactly bin 57.
+    assert bin_index(np.array([0.57]), 100).tolist() == [56]
+    assert bin_index(None, 100, np.array([570]), 1000).tolist() == [57]
+
+
+def test_keep_count_rounds_half_up_on_exact_alpha():
+    assert keep_count(0.3, 10) == 3
+    assert keep_count(0.5, 5) == 3
+    assert keep_count(0.3, 5) == 2  # 1.5 -> 2
+    assert keep_count(0.3, 1) == 0
+    assert keep_count(1.0, 7) == 7
+
+
+def test_stage_rule_ranks_within_bins_across_episodes():
+    # B=2: frames with p < 0.5 go to bin 0, the rest to bin 1. H=1.
+    a = curve(0, [0.0, 0.1, 0.4, 0.6, 0.9, 1.0])  # deltas .1 .3 .2 .3 .1 ; p_t bins 0 0 0 1 1
+    b = curve(1, [0.2, 0.25, 0.7, 0.7])  # deltas .05 .45 0 ; bins 0 0 1
+    sel = select([a, b], RuleConfig("stage", horizon=1, bins=2, alpha=0.5))
+    # bin 0: (0,0,.1) (0,1,.3) (0,2,.2) (1,0,.05) (1,1,.45) -> n=5, keep 3: (1,1) (0,1) (0,2)
+    # bin 1: (0,3,.3) (0,4,.1) (1,2,0) -> n=3, keep round(1.5)=2: (0,3) (0,4)
+    assert kept_frames(sel, 0) == [1, 2, 3, 4]
+    assert kept_frames(sel, 1) == [1]
+    bins = sel.summary["per_bin"]
+    assert [b["candidates"] for b in bins] == [5, 3]
+    assert [b["kept"] for b in bins] == [3, 2]
+    assert bins[0]["threshold"] == pytest.approx(0.2)
+    assert bins[1]["threshold"] == pytest.approx(0.1)
+
+
+def test_stage_ties_broken_by_episode_then_frame():
+    a = curve(1, [0.0, 0.25, 0.5, 0.75])  # all deltas exactly 0.25 at H=1, bin 0 of B=1
+    b = curve(0, [0.0, 0.25, 0.5])
+    sel = select([a, b], RuleConfig("stage", horizon=1, bins=1, alpha=0.4))
+    # n=5, keep 2: earliest (episode, frame) pairs among the equal deltas: (0,0) (0,1)
+    assert kept_frames(sel, 0) == [0, 1]
+    assert kept_frames(sel, 1) == []
+
+
+def test_stage_keeps_nonpositive_unless_required():
+    c = curve(0, [0.5, 0.5, 0.5, 0.4, 0.4])  # deltas 0, 0, -0.1, 0
+    loose = select([c], RuleConfig("stage", horizon=1, bins=1, alpha=0.5))
+    assert kept_frames(loose, 0) == [0, 1]
+    strict = select([c], RuleConfig("stage", horizon=1, bins=1, alpha=0.5, require_positive=True))
+    assert kept_frames(strict, 0) == []
+    assert strict.summary["per_bin"][0]["threshold"] is None
+
+
+def test_stage_threshold_is_integer_in_points():
+    c = curve(0, [0, 10, 30, 31, 40], points=True)  # deltas 10 20 1 9
+    sel = select([c], RuleConfig("stage", horizon=1, bins=1, alpha=0.5))
+    assert kept_frames(sel, 0) == [0, 1]
+    assert sel.summary["per_bin"][0]["threshold"] == 10
+    assert isinstance(sel.summary["per_bin"][0]["threshold"], int)
+
+
+def test_success_only_keeps_whole_successful_rollouts():
+    s = curve(0, [0.0, 0.5, 0.2, 0.1], outcome=True)
+    f = curve(1, [0.0, 0.5, 0.9, 0.95], outcome=False)
+    sel = select([s, f], RuleConfig("success_only", horizon=1))
+    assert kept_frames(sel, 0) == [0, 1, 2]
+    assert kept_frames(sel, 1) == []
+
+
+def test_success_only_without_labels_names_the_episodes():
+    with pytest.raises(RuleError, match=r"episodes without one: \[3\]"):
+        select([curve(3, [0.0, 1.0])], RuleConfig("success_only", horizon=1))
+
+
+def test_demos_are_always_kept_and_unscored_demos_have_nan_progress():
+    r = curve(0, [0.3, 0.3, 0.3])
+    d = curve(1, [0.5, 0.2, 0.1], source="demo")
+    sel = select([r, d], RuleConfig("zero", horizon=1), demo_episodes=[(2, 3)])
+    t = sel.table
+    assert t[t.source == "demo"].kept.all()
+    assert kept_frames(sel, 1) == [0, 1]
+    unscored = t[t.episode_index == 2]
+    assert unscored.frame_index.tolist() == [0, 1, 2] and unscored.progress.isna().all()
+    assert sel.summary["retained_ratio"] == 0.0  # only rollouts count
+    assert sel.summary["demo_chunks"] == 5
+
+
+def test_failed_episodes_are_counted():
+    sel = select([curve(0, [0.0, 1.0])], RuleConfig("zero", horizon=1), failed_episodes=[7, 5])
+    assert sel.summary["failed_episodes"] == [5, 7] and sel.summary["n_failed_episodes"] == 2
+
+
+def test_table_schema():
+    sel = select([curve(0, [0.0, 0.5, 1.0])], RuleConfig("zero", horizon=1))
+    assert list(sel.table.columns) == ["episode_index", "frame_index", "progress", "delta", "kept", "source"]
+    assert str(sel.table.kept.dtype) == "bool"
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(name="topk"), "known rules: none, success_only, zero, stage"),
+        (dict(horizon=0), "horizon"),
+        (dict(bins=0), "bins"),
+        (dict(alpha=0.0), "alpha"),
+        (dict(alpha=1.5), "alpha"),
+    ],
+)
+def test_bad_rule_settings_name_the_key(kwargs, match):
+    with pytest.raises(RuleError, match=match):
+        RuleConfig(**kwargs)
+
+
+def test_mixed_point_scales_are_refused():
+    a = Curve(0, np.array([0.0, 1.0]), np.array([0, 1000]), 1000)
+    b = Curve(1, np.array([0.0, 1.0]), np.array([0, 100]), 100)
+    with pytest.raises(RuleError, match="mix point scales"):
+        select([a, b], RuleConfig("zero", horizon=1))
+
+
+@pytest.mark.parametrize(
+    "values, match",
+    [([0.0, 1.2], r"\[0, 1\]"), ([0.0, float("nan")], "NaN"), ([], "non-empty")],
+)
+def test_bad_curves_name_the_episode(values, match):
+    with pytest.raises(CurveError, match=match):
+        Curve(4, np.array(values, dtype=float))
