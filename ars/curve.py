@@ -38,10 +38,14 @@ class Curve:
 
     def __post_init__(self) -> None:
         if self.source not in ("demo", "rollout"):
-            raise CurveError(f"episode {self.episode_index}: source must be 'demo' or 'rollout', got {self.source!r}")
+            raise CurveError(
+                f"episode {self.episode_index}: source must be 'demo' or 'rollout', got {self.source!r}"
+            )
         p = np.asarray(self.progress, dtype=np.float64)
         if p.ndim != 1 or p.size == 0:
-            raise CurveError(f"episode {self.episode_index}: progress must be a non-empty 1-D array, got {p.shape}")
+            raise CurveError(
+                f"episode {self.episode_index}: progress must be a non-empty 1-D array, got {p.shape}"
+            )
         if not np.all(np.isfinite(p)):
             raise CurveError(f"episode {self.episode_index}: progress has NaN or infinite values")
         if p.min() < 0.0 or p.max() > 1.0:
@@ -53,11 +57,17 @@ class Curve:
         if self.points is not None:
             q = np.asarray(self.points)
             if q.shape != p.shape:
-                raise CurveError(f"episode {self.episode_index}: points shape {q.shape} != progress {p.shape}")
+                raise CurveError(
+                    f"episode {self.episode_index}: points shape {q.shape} != progress {p.shape}"
+                )
             if not np.issubdtype(q.dtype, np.integer):
-                raise CurveError(f"episode {self.episode_index}: points must be integers, got dtype {q.dtype}")
+                raise CurveError(
+                    f"episode {self.episode_index}: points must be integers, got dtype {q.dtype}"
+                )
             if self.scale is None or self.scale <= 0:
-                raise CurveError(f"episode {self.episode_index}: points need a positive scale, got {self.scale}")
+                raise CurveError(
+                    f"episode {self.episode_index}: points need a positive scale, got {self.scale}"
+                )
             if q.min() < 0 or q.max() > self.scale:
                 raise CurveError(f"episode {self.episode_index}: points must lie in [0, {self.scale}]")
             object.__setattr__(self, "points", q.astype(np.int64))
@@ -68,9 +78,7 @@ class Curve:
         return int(self.progress.size - 1)
 
 
-def densify(
-    frames: np.ndarray, values: np.ndarray, last_frame: int, *, integer: bool = False
-) -> np.ndarray:
+def densify(frames: np.ndarray, values: np.ndarray, last_frame: int, *, integer: bool = False) -> np.ndarray:
     """Linearly interpolate native predictions onto every frame 0..last_frame.
 
     Args:

@@ -27,7 +27,9 @@ SPEC = {
     "include_tail": Arg(bool, False, "also use starts whose t+H passes the last frame"),
     "scale": Arg(int, 0, "points scale when the file has 'points' but no metadata (0 = from the file)"),
 }
-USAGE = "python -m ars.curation progress=IN.parquet horizon=H rule=zero|stage [bins=B alpha=A] out=OUT.parquet"
+USAGE = (
+    "python -m ars.curation progress=IN.parquet horizon=H rule=zero|stage [bins=B alpha=A] out=OUT.parquet"
+)
 
 
 def main(argv: list[str]) -> int:

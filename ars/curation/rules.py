@@ -67,14 +67,19 @@ class Candidates:
     delta_points: np.ndarray | None
 
 
+def chunk_starts(last_frame: int, horizon: int, include_tail: bool = False) -> np.ndarray:
+    """Candidate starts t (int64): t + H <= T, or with include_tail every t < T."""
+    stop = last_frame if include_tail else last_frame - horizon + 1
+    return np.arange(max(stop, 0), dtype=np.int64)
+
+
 def candidates(curve: Curve, horizon: int, include_tail: bool = False) -> Candidates:
     """Candidate chunk starts: t with t + H <= T, or with include_tail every t < T (t + H clipped to T).
 
     A single-frame episode (T = 0) has no candidates; an episode shorter than H has none unless include_tail.
     """
     last = curve.last_frame
-    stop = last if include_tail else last - horizon + 1
-    frames = np.arange(max(stop, 0), dtype=np.int64)
+    frames = chunk_starts(last, horizon, include_tail)
     ends = np.minimum(frames + horizon, last)
     p = curve.progress[frames]
     delta = curve.progress[ends] - p
@@ -84,7 +89,9 @@ def candidates(curve: Curve, horizon: int, include_tail: bool = False) -> Candid
     return Candidates(frames, p, delta, pp, curve.points[ends] - pp)
 
 
-def bin_index(p: np.ndarray, bins: int, points: np.ndarray | None = None, scale: int | None = None) -> np.ndarray:
+def bin_index(
+    p: np.ndarray, bins: int, points: np.ndarray | None = None, scale: int | None = None
+) -> np.ndarray:
     """Bin k of each p_t for half-open bins [k/B, (k+1)/B), with p = 1 in the last bin.
 
     In points: k = floor(points * B / scale), computed in integers.
@@ -115,6 +122,7 @@ def select(
     rule: RuleConfig,
     demo_episodes: list[tuple[int, int]] | None = None,
     failed_episodes: list[int] | None = None,
+    unscored_rollouts: list[tuple[int, int, bool | None]] | None = None,
 ) -> Selection:
     """Apply ``rule`` to the rollout curves; keep every demo chunk.
 
@@ -124,6 +132,8 @@ def select(
         demo_episodes: (episode_index, last_frame) of demo episodes that were not scored; all their
             candidate chunks are kept with NaN progress and delta.
         failed_episodes: rollout episodes whose scorer failed; left out of the pool and counted.
+        unscored_rollouts: (episode_index, last_frame, outcome) of rollouts with no progress (scorer
+            ``none``); only rules ``none`` and ``success_only`` can judge them.
 
     Returns:
         Selection with one row per candidate chunk and a summary holding ``retained_ratio``
@@ -156,6 +166,28 @@ def select(
                 }
             )
         )
+    if unscored_rollouts and rule.name not in ("none", "success_only"):
+        raise RuleError(
+            f"rule={rule.name} needs progress; the scorer 'none' only works with rules none, success_only"
+        )
+    for ep, last, outcome in unscored_rollouts or []:
+        frames = chunk_starts(last, rule.horizon, rule.include_tail)
+        nan = np.full(frames.size, np.nan)
+        parts.append(
+            pd.DataFrame(
+                {
+                    "episode_index": np.full(frames.size, ep, dtype=np.int64),
+                    "frame_index": frames,
+                    "progress": nan,
+                    "delta": nan,
+                    "kept": False,
+                    "source": "rollout",
+                    "_d": nan,
+                    "_pp": np.zeros(frames.size, np.int64),
+                    "_outcome": outcome,
+                }
+            )
+        )
     roll = pd.concat(parts, ignore_index=True) if parts else _empty(extra=True)
     bins_report = None
     if len(roll):
@@ -178,11 +210,15 @@ def select(
 
     demo_parts = [_demo_rows(c.episode_index, c, rule) for c in demos]
     demo_parts += [_demo_rows(ep, None, rule, last) for ep, last in (demo_episodes or [])]
-    table = pd.concat(
-        [roll[SELECTION_COLUMNS]] + [p for p in demo_parts if len(p)], ignore_index=True
-    ) if (len(roll) or demo_parts) else _empty()
+    table = (
+        pd.concat([roll[SELECTION_COLUMNS]] + [p for p in demo_parts if len(p)], ignore_index=True)
+        if (len(roll) or demo_parts)
+        else _empty()
+    )
     table = table.astype({"episode_index": "int64", "frame_index": "int64", "kept": "bool"})
-    summary = _summary(roll, table, rule, bins_report, failed_episodes or [], use_points, scale)
+    summary = _summary(
+        roll, table, rule, bins_report, failed_episodes or [], use_points, scale, bool(unscored_rollouts)
+    )
     return Selection(table=table[SELECTION_COLUMNS], summary=summary)
 
 
@@ -225,8 +261,7 @@ def _demo_rows(episode: int, curve: Curve | None, rule: RuleConfig, last: int | 
         frames, p, delta = cand.frames, cand.p, cand.delta
     else:
         assert last is not None
-        stop = last if rule.include_tail else last - rule.horizon + 1
-        frames = np.arange(max(stop, 0), dtype=np.int64)
+        frames = chunk_starts(last, rule.horizon, rule.include_tail)
         p = delta = np.full(frames.size, np.nan)
     return pd.DataFrame(
         {
@@ -262,6 +297,7 @@ def _summary(
     failed: list[int],
     use_points: bool,
     scale: int | None,
+    unscored: bool = False,
 ) -> dict:
     n = len(roll)
     kept = int(roll["kept"].sum()) if n else 0
@@ -284,7 +320,7 @@ def _summary(
         "rollout_candidates": n,
         "rollout_kept": kept,
         "rollout_episodes": int(roll["episode_index"].nunique()) if n else 0,
-        "zero_delta_fraction": float((roll["_d"].to_numpy() == 0).mean()) if n else None,
+        "zero_delta_fraction": float((roll["_d"].to_numpy() == 0).mean()) if n and not unscored else None,
         "demo_chunks": int(len(demo_rows)),
         "demo_episodes": int(demo_rows["episode_index"].nunique()),
         "failed_episodes": sorted(int(e) for e in failed),

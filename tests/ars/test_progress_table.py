@@ -83,7 +83,15 @@ def test_cli_writes_selection_and_summary(tmp_path, capsys):
 
 def test_cli_bad_rule_exits_with_named_error(tmp_path):
     proc = subprocess.run(
-        [sys.executable, "-m", "ars.curation", "progress=x.parquet", "horizon=2", "rule=best", "out=o.parquet"],
+        [
+            sys.executable,
+            "-m",
+            "ars.curation",
+            "progress=x.parquet",
+            "horizon=2",
+            "rule=best",
+            "out=o.parquet",
+        ],
         capture_output=True,
         text=True,
         cwd=tmp_path,

@@ -1,0 +1,154 @@
+"""Typed schemas of the Hydra config tree and value checks that name the offending key.
+
+Hydra merges the YAML files under ``configs/`` into :class:`Config`, which rejects unknown keys and wrong
+types; :func:`validate` then checks values (choices, ranges) and raises :class:`ConfigError` naming the key.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING, OmegaConf
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+STAGES = ("curate", "train", "evaluate")
+AVAILABLE_STAGES = ("curate",)  # train and evaluate arrive with the policy and evaluation modules
+_NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
+
+
+class ConfigError(ValueError):
+    """A bad config value; the message names the key and what is accepted."""
+
+
+@dataclass
+class PathsCfg:
+    data_dir: str = MISSING  # datasets built by the project (the embedded demo data)
+    cache_dir: str = MISSING  # score cache shared by runs
+
+
+@dataclass
+class DatasetEntry:
+    name: str = MISSING  # unique, used in file names
+    repo_id: str = MISSING
+    root: str = MISSING  # folder of a LeRobotDataset v3
+    source: str = "rollout"  # demo | rollout | table (per-episode 'source' column of outcome.table)
+
+
+@dataclass
+class OutcomeCfg:
+    kind: str = "feature"  # none | feature | table
+    feature: str = "next.success"
+    table: str = "ars_episodes.parquet"
+    column: str = "outcome"
+
+
+@dataclass
+class BuildCfg:
+    kind: str = "none"  # none | maniskill_demo (build the embedded data if absent)
+    out: str = ""
+    n_demos: int = 20
+    n_rollouts: int = 40
+    seed: int = 0
+    image_size: int = 128
+
+
+@dataclass
+class DatasetCfg:
+    name: str = MISSING
+    camera: str = "observation.images.main"
+    datasets: list[DatasetEntry] = field(default_factory=list)
+    outcome: OutcomeCfg = field(default_factory=OutcomeCfg)
+    build: BuildCfg = field(default_factory=BuildCfg)
+    max_episodes: int | None = None  # score only the first N episodes of each dataset
+
+
+@dataclass
+class ScorerCfg:
+    name: str = MISSING
+    params: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class CurationCfg:
+    name: str = MISSING
+    scorer: ScorerCfg = field(default_factory=ScorerCfg)
+    rule: str = "zero"  # none | success_only | zero | stage
+    horizon: int = 10
+    bins: int = 8
+    alpha: float = 0.3
+    require_positive: bool = False
+    include_tail: bool = False
+    score_demos: bool = False
+    retry_failed: bool = False
+    plot_episodes: int = 6
+
+
+@dataclass
+class Config:
+    stages: list[str] = field(default_factory=lambda: ["curate"])
+    seed: int = 0
+    run_dir: str = MISSING
+    progress_bars: bool = True
+    paths: PathsCfg = field(default_factory=PathsCfg)
+    dataset: DatasetCfg = field(default_factory=DatasetCfg)
+    curation: CurationCfg = field(default_factory=CurationCfg)
+
+
+def register() -> None:
+    """Register the schema with Hydra and the ``ars_root`` resolver (the repository folder)."""
+    if not OmegaConf.has_resolver("ars_root"):
+        OmegaConf.register_new_resolver("ars_root", lambda: str(REPO_ROOT))
+    ConfigStore.instance().store(name="ars_schema", node=Config)
+
+
+def _choice(key: str, value: str, choices: tuple[str, ...]) -> None:
+    if value not in choices:
+        raise ConfigError(f"{key}={value!r} is not valid; choose one of: {', '.join(choices)}")
+
+
+def validate(cfg: Any) -> None:
+    """Check values beyond types; raise ConfigError naming the key."""
+    from ars.curation.rules import RULES, RuleConfig, RuleError
+    from ars.lerobot_io import OUTCOME_KINDS, SOURCES
+    from ars.scorers import SCORERS
+
+    stages = list(cfg.stages)
+    if not stages:
+        raise ConfigError(f"stages is empty; give some of: {', '.join(STAGES)}")
+    for s in stages:
+        _choice("stages", s, STAGES)
+        if s not in AVAILABLE_STAGES:
+            raise ConfigError(
+                f"stages: '{s}' is not available in this version yet; "
+                f"available: {', '.join(AVAILABLE_STAGES)}"
+            )
+    if len(set(stages)) != len(stages):
+        raise ConfigError(f"stages lists a stage twice: {stages}")
+    d = cfg.dataset
+    if not d.datasets:
+        raise ConfigError("dataset.datasets is empty; list at least one {name, repo_id, root, source}")
+    names = []
+    for i, e in enumerate(d.datasets):
+        if not _NAME.match(e.name):
+            raise ConfigError(f"dataset.datasets[{i}].name={e.name!r}: use letters, digits, _ . - only")
+        _choice(f"dataset.datasets[{i}].source", e.source, SOURCES)
+        names.append(e.name)
+    if len(set(names)) != len(names):
+        raise ConfigError(f"dataset.datasets names must be unique, got {names}")
+    _choice("dataset.outcome.kind", d.outcome.kind, OUTCOME_KINDS)
+    _choice("dataset.build.kind", d.build.kind, ("none", "maniskill_demo"))
+    if d.max_episodes is not None and d.max_episodes < 1:
+        raise ConfigError(f"dataset.max_episodes must be >= 1 or null, got {d.max_episodes}")
+    c = cfg.curation
+    _choice("curation.scorer.name", c.scorer.name, ("none", *sorted(SCORERS)))
+    _choice("curation.rule", c.rule, RULES)
+    try:
+        RuleConfig(c.rule, c.horizon, c.bins, c.alpha, c.require_positive, c.include_tail)
+    except RuleError as e:
+        raise ConfigError(f"curation: {e}") from None
+    if c.plot_episodes < 0:
+        raise ConfigError(f"curation.plot_episodes must be >= 0, got {c.plot_episodes}")

@@ -1,0 +1,281 @@
+"""LeRobot datasets opened as :class:`~ars.trajectory.Trajectory` objects.
+
+This is the ars package's only lerobot import.
+
+Several datasets may be configured (e.g. one of demos, one of rollouts); their episodes get a global index
+in config order, as LeRobot's multi-dataset does. Video is decoded with PyAV (no system FFmpeg needed).
+Older datasets (v2.1) are converted with LeRobot's own converter:
+``python -m lerobot.scripts.convert_dataset_v21_to_v30 --repo-id=...``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+
+from ars.trajectory import EpisodeKey, Trajectory, TrajectoryError
+
+SOURCES = ("demo", "rollout", "table")
+OUTCOME_KINDS = ("none", "feature", "table")
+
+
+@dataclass(frozen=True)
+class DatasetSpec:
+    """One configured dataset. ``source`` demo|rollout applies to all its episodes; ``table`` reads a
+    per-episode ``source`` column from the outcome/episode table."""
+
+    name: str
+    repo_id: str
+    root: Path
+    source: str = "rollout"
+
+    def __post_init__(self) -> None:
+        if self.source not in SOURCES:
+            raise TrajectoryError(f"dataset {self.name}: source={self.source!r}; choose one of {SOURCES}")
+
+
+@dataclass(frozen=True)
+class OutcomeSpec:
+    """Where success/failure labels come from.
+
+    kind: ``none``; ``feature`` (a per-frame feature, e.g. ``next.success``; the episode's label is its
+    value at the last frame > 0.5); ``table`` (a per-episode parquet or CSV with ``episode_index`` and
+    ``column`` holding success|failure or a boolean; a relative path is relative to the dataset root).
+    """
+
+    kind: str = "feature"
+    feature: str = "next.success"
+    table: str = "ars_episodes.parquet"
+    column: str = "outcome"
+
+    def __post_init__(self) -> None:
+        if self.kind not in OUTCOME_KINDS:
+            raise TrajectoryError(f"dataset.outcome.kind={self.kind!r}; choose one of {OUTCOME_KINDS}")
+
+
+def _label(value: object, where: str) -> bool | None:
+    if value is None or (isinstance(value, float) and np.isnan(value)):
+        return None
+    if isinstance(value, str):
+        low = value.strip().lower()
+        if low in ("success", "true", "1"):
+            return True
+        if low in ("failure", "fail", "false", "0"):
+            return False
+        raise TrajectoryError(f"{where}: outcome {value!r} is not success/failure")
+    return bool(value)
+
+
+class LeRobotEpisodes:
+    """The episodes of one LeRobot dataset."""
+
+    def __init__(self, spec: DatasetSpec, camera: str, outcome: OutcomeSpec, offset: int = 0):
+        from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+        self.spec, self.camera, self.outcome, self.offset = spec, camera, outcome, offset
+        root = Path(spec.root)
+        if not (root / "meta" / "info.json").is_file():
+            raise TrajectoryError(
+                f"dataset {spec.name}: no LeRobot dataset at {root} (meta/info.json missing). Build the "
+                "embedded data with `make demo`, or point dataset.datasets[].root at a "
+                "LeRobotDataset v3 folder"
+            )
+        info = json.loads((root / "meta" / "info.json").read_text())
+        version = str(info.get("codebase_version", ""))
+        if not version.startswith("v3"):
+            raise TrajectoryError(
+                f"dataset {spec.name}: format {version or 'unknown'} at {root}; convert it with LeRobot's "
+                f"converter: python -m lerobot.scripts.convert_dataset_v21_to_v30 --repo-id={spec.repo_id}"
+            )
+        self.ds = LeRobotDataset(spec.repo_id, root=root, video_backend="pyav")
+        meta = self.ds.meta
+        if camera not in meta.video_keys:
+            raise TrajectoryError(
+                f"dataset {spec.name}: camera {camera!r} is not a video feature; available: {meta.video_keys}"
+            )
+        if outcome.kind == "feature" and outcome.feature not in meta.features:
+            raise TrajectoryError(
+                f"dataset {spec.name}: outcome feature {outcome.feature!r} not found; features: "
+                f"{sorted(meta.features)} (set dataset.outcome.kind=table or none)"
+            )
+        self.fps = float(meta.fps)
+        h, w = meta.features[camera]["shape"][:2]
+        self.size = (int(h), int(w))
+        self.episodes = meta.episodes
+        self.fingerprint = hashlib.sha256(
+            (root / "meta" / "info.json").read_bytes()
+            + json.dumps([int(x) for x in self.episodes["length"]]).encode()
+        ).hexdigest()[:16]
+
+    def __len__(self) -> int:
+        return len(self.episodes)
+
+    def key(self, local: int) -> EpisodeKey:
+        return EpisodeKey(self.spec.name, local, self.offset + local)
+
+    @cached_property
+    def _table(self):
+        import pandas as pd
+
+        path = Path(self.outcome.table)
+        if not path.is_absolute():
+            path = Path(self.spec.root) / path
+        if not path.is_file():
+            raise TrajectoryError(f"dataset {self.spec.name}: episode table {path} does not exist")
+        df = pd.read_csv(path) if path.suffix == ".csv" else pd.read_parquet(path)
+        if "episode_index" not in df.columns:
+            raise TrajectoryError(f"{path}: needs an episode_index column; has {list(df.columns)}")
+        return df.set_index("episode_index")
+
+    def _rows(self, local: int) -> tuple[int, int]:
+        ep = self.episodes[local]
+        return int(ep["dataset_from_index"]), int(ep["dataset_to_index"])
+
+    def feature(self, local: int, name: str) -> np.ndarray:
+        if name not in self.ds.meta.features or self.ds.meta.features[name]["dtype"] in ("video", "image"):
+            raise TrajectoryError(f"{self.key(local)}: no per-frame feature {name!r} in the dataset")
+        lo, hi = self._rows(local)
+        col = self.ds.hf_dataset.select(range(lo, hi))[name]
+        arr = np.stack([np.asarray(v, dtype=np.float64).reshape(-1) for v in col])
+        return arr
+
+    def open(self, local: int) -> Trajectory:
+        key = self.key(local)
+        if not (0 <= local < len(self)):
+            raise TrajectoryError(f"{key}: out of range; the dataset has {len(self)} episodes")
+        ep = self.episodes[local]
+        length = int(ep["length"])
+        lo, hi = self._rows(local)
+        if hi - lo != length:
+            raise TrajectoryError(f"{key}: metadata says {length} frames but the data has {hi - lo} rows")
+        t0 = float(ep[f"videos/{self.camera}/from_timestamp"])
+        t1 = float(ep[f"videos/{self.camera}/to_timestamp"])
+        video_frames = int(round((t1 - t0) * self.fps))
+        if video_frames != length:
+            raise TrajectoryError(
+                f"{key}: the {self.camera} video spans {video_frames} frames but the episode has {length}"
+            )
+        path = Path(self.spec.root) / self.ds.meta.get_video_file_path(local, self.camera)
+        _probe_video(path, key)
+        tasks = [t for t in (ep["tasks"] or []) if t and str(t).strip()]
+        instruction = str(tasks[0]) if tasks else ""
+        return Trajectory(
+            key=key,
+            n_frames=length,
+            fps=self.fps,
+            size=self.size,
+            camera=self.camera,
+            instruction=instruction,
+            source=self._source(local),
+            outcome=self._outcome(local),
+            _frames=lambda idx: self._decode(path, t0, idx, key),
+            _feature=lambda name: self.feature(local, name),
+            fingerprint=f"{self.fingerprint}:{local}",
+        )
+
+    def _source(self, local: int) -> str:
+        if self.spec.source != "table":
+            return self.spec.source
+        try:
+            value = str(self._table.loc[local, "source"])
+        except KeyError:
+            raise TrajectoryError(f"{self.key(local)}: no 'source' row/column in the episode table") from None
+        if value not in ("demo", "rollout"):
+            raise TrajectoryError(
+                f"{self.key(local)}: source {value!r} in the episode table is not demo|rollout"
+            )
+        return value
+
+    def _outcome(self, local: int) -> bool | None:
+        where = str(self.key(local))
+        if self.outcome.kind == "none":
+            return None
+        if self.outcome.kind == "feature":
+            return bool(self.feature(local, self.outcome.feature)[-1, 0] > 0.5)
+        table = self._table
+        if self.outcome.column not in table.columns:
+            raise TrajectoryError(
+                f"episode table has no column {self.outcome.column!r}; has {list(table.columns)}"
+            )
+        if local not in table.index:
+            return None
+        return _label(table.loc[local, self.outcome.column], where)
+
+    def _decode(self, path: Path, t0: float, idx: np.ndarray, key: EpisodeKey) -> np.ndarray:
+        from lerobot.datasets.video_utils import decode_video_frames
+
+        if idx.size == 0:
+            return np.zeros((0, *self.size, 3), np.uint8)
+        # Decode the sorted unique frames once, then put them back in the requested order.
+        uniq, inverse = np.unique(idx, return_inverse=True)
+        stamps = [t0 + float(i) / self.fps for i in uniq]
+        try:
+            frames = decode_video_frames(path, stamps, 0.5 / self.fps, backend="pyav", return_uint8=True)
+        except Exception as e:  # noqa: BLE001 - av and lerobot raise many types for bad videos
+            raise TrajectoryError(f"{key}: cannot decode frames from {path}: {e}") from None
+        out = frames.permute(0, 2, 3, 1).numpy()
+        if out.shape[0] != uniq.size:
+            raise TrajectoryError(f"{key}: decoded {out.shape[0]} frames, asked for {uniq.size}")
+        return out[inverse]
+
+
+_PROBED: dict[Path, None] = {}
+
+
+def _probe_video(path: Path, key: EpisodeKey) -> None:
+    """Fail early, naming the episode, on a missing or unreadable video file (header only, cached)."""
+    if path in _PROBED:
+        return
+    if not path.is_file():
+        raise TrajectoryError(f"{key}: video file {path} is missing")
+    import av
+
+    try:
+        with av.open(str(path)) as c:
+            if not c.streams.video:
+                raise TrajectoryError(f"{key}: {path} has no video stream")
+    except TrajectoryError:
+        raise
+    except Exception as e:  # noqa: BLE001
+        raise TrajectoryError(f"{key}: video file {path} is corrupt or unreadable ({e})") from None
+    _PROBED[path] = None
+
+
+class EpisodeCatalog:
+    """All configured datasets as one list of episodes with global indices."""
+
+    def __init__(self, specs: list[DatasetSpec], camera: str, outcome: OutcomeSpec):
+        names = [s.name for s in specs]
+        if len(set(names)) != len(names):
+            raise TrajectoryError(f"dataset names must be unique, got {names}")
+        if not specs:
+            raise TrajectoryError("no datasets configured (dataset.datasets is empty)")
+        self.parts: list[LeRobotEpisodes] = []
+        offset = 0
+        for s in specs:
+            part = LeRobotEpisodes(s, camera, outcome, offset)
+            self.parts.append(part)
+            offset += len(part)
+
+    def keys(self) -> list[EpisodeKey]:
+        return [p.key(i) for p in self.parts for i in range(len(p))]
+
+    def part(self, key: EpisodeKey) -> LeRobotEpisodes:
+        for p in self.parts:
+            if p.spec.name == key.dataset:
+                return p
+        raise TrajectoryError(f"unknown dataset {key.dataset!r}")
+
+    def open(self, key: EpisodeKey) -> Trajectory:
+        return self.part(key).open(key.local_index)
+
+    def source_of(self, key: EpisodeKey) -> str:
+        return self.part(key)._source(key.local_index)
+
+    def fingerprint(self) -> str:
+        return hashlib.sha256("|".join(p.fingerprint for p in self.parts).encode()).hexdigest()[:16]

@@ -1,0 +1,30 @@
+"""Progress scorers and their registry. ``make_scorer(name, **params)`` fails with the known names."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from ars.scorers.base import EpisodeScore, Scorer
+from ars.scorers.privileged import PrivilegedScorer
+
+SCORERS: dict[str, Callable[..., Scorer]] = {
+    "privileged": PrivilegedScorer,
+}
+
+
+class UnknownScorer(KeyError):
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+def make_scorer(name: str, **params: Any) -> Scorer:
+    if name not in SCORERS:
+        raise UnknownScorer(f"unknown scorer {name!r}; known scorers: {', '.join(sorted(SCORERS))}")
+    try:
+        return SCORERS[name](**params)
+    except TypeError as e:
+        raise ValueError(f"scorer {name!r}: bad parameters {sorted(params)} ({e})") from None
+
+
+__all__ = ["SCORERS", "EpisodeScore", "Scorer", "UnknownScorer", "make_scorer"]

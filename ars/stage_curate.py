@@ -1,0 +1,196 @@
+"""The curate stage: score every episode, apply the selection rule, write the chunk selection.
+
+Writes under ``<run_dir>/curate/``: ``progress.parquet`` (native predictions; ``points`` + scale metadata
+for integer scorers), ``scores.jsonl`` (status, error, usage and provenance per episode),
+``selection.parquet`` (``episode_index, frame_index, progress, delta, kept, source`` + ``dataset,
+dataset_episode_index``), ``summary.json`` and ``progress_curves.png``.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from ars import atomic, plots
+from ars.batch import score_episodes
+from ars.curation.rules import RuleConfig, select
+from ars.curve import Curve, densify
+from ars.lerobot_io import DatasetSpec, EpisodeCatalog, OutcomeSpec
+from ars.score_cache import ScoreCache
+from ars.scorers import make_scorer
+
+log = logging.getLogger(__name__)
+
+
+def ensure_data(cfg: Any, progress: bool) -> None:
+    """Build the embedded dataset if the config asks for it and it is not built yet (idempotent)."""
+    b = cfg.dataset.build
+    if b.kind == "maniskill_demo":
+        from sim_eval.maniskill.generate import build_demo_data
+
+        build_demo_data(Path(b.out), b.n_demos, b.n_rollouts, b.seed, b.image_size, progress=progress)
+
+
+def open_catalog(cfg: Any) -> EpisodeCatalog:
+    d = cfg.dataset
+    specs = [DatasetSpec(e.name, e.repo_id, Path(e.root), e.source) for e in d.datasets]
+    o = d.outcome
+    return EpisodeCatalog(specs, d.camera, OutcomeSpec(o.kind, o.feature, o.table, o.column))
+
+
+def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
+    """Run the stage; returns the stage's report entry (summary fields + ``markdown``)."""
+    out = Path(run_dir) / "curate"
+    out.mkdir(parents=True, exist_ok=True)
+    c = cfg.curation
+    rule = RuleConfig(c.rule, c.horizon, c.bins, c.alpha, c.require_positive, c.include_tail)
+    ensure_data(cfg, cfg.progress_bars)
+    catalog = open_catalog(cfg)
+    keys = catalog.keys()
+    if cfg.dataset.max_episodes:
+        keys = [k for k in keys if k.local_index < cfg.dataset.max_episodes]
+    trajs = {k: catalog.open(k) for k in keys}  # validates every episode up front, names the bad one
+    to_score = [k for k in keys if c.score_demos or trajs[k].source == "rollout"]
+
+    scores = {}
+    provenance: dict[str, Any] = {"scorer": "none"}
+    if c.scorer.name != "none":
+        scorer = make_scorer(c.scorer.name, **dict(c.scorer.params))
+        provenance = scorer.provenance()
+        cache = ScoreCache(Path(cfg.paths.cache_dir), provenance, catalog.fingerprint())
+        scores = score_episodes(to_score, trajs.__getitem__, scorer, cache, c.retry_failed, cfg.progress_bars)
+
+    curves, failed, unscored_demos, unscored_roll, rows, score_log = [], [], [], [], [], []
+    scale = None
+    for k in keys:
+        t = trajs[k]
+        s = scores.get(k)
+        if s is None:
+            (unscored_demos if t.source == "demo" else unscored_roll).append(
+                (k.index, t.last_frame) if t.source == "demo" else (k.index, t.last_frame, t.outcome)
+            )
+            continue
+        score_log.append(
+            {
+                "episode_index": k.index,
+                "dataset": k.dataset,
+                "dataset_episode_index": k.local_index,
+                "status": s.status,
+                "error": s.error,
+                "usage": s.usage,
+                "summary": s.summary,
+            }
+        )
+        if s.status != "ok":
+            if t.source == "rollout":
+                failed.append(k.index)
+            else:
+                unscored_demos.append((k.index, t.last_frame))
+            continue
+        frames = np.asarray(s.frames, dtype=np.int64)
+        points = None
+        if s.points is not None:
+            scale = s.scale
+            points = densify(frames, np.asarray(s.points, dtype=np.int64), t.last_frame, integer=True)
+        curves.append(
+            Curve(
+                k.index,
+                densify(frames, np.asarray(s.progress), t.last_frame),
+                points,
+                s.scale,
+                t.source,
+                t.outcome,
+            )
+        )
+        rows.append(
+            pd.DataFrame(
+                {
+                    "episode_index": k.index,
+                    "frame_index": frames,
+                    "progress": s.progress,
+                    **({"points": s.points} if s.points is not None else {}),
+                    "source": t.source,
+                    "dataset": k.dataset,
+                    "dataset_episode_index": k.local_index,
+                }
+            )
+        )
+
+    sel = select(
+        curves, rule, demo_episodes=unscored_demos, failed_episodes=failed, unscored_rollouts=unscored_roll
+    )
+    by_index = {k.index: k for k in keys}
+    table = sel.table.copy()
+    table["dataset"] = [by_index[i].dataset for i in table.episode_index]
+    table["dataset_episode_index"] = [by_index[i].local_index for i in table.episode_index]
+    table = table.sort_values(["episode_index", "frame_index"], kind="stable").reset_index(drop=True)
+
+    if rows:
+        prog = pd.concat(rows, ignore_index=True)
+        atomic.write_parquet(out / "progress.parquet", prog, {"points_scale": str(scale)} if scale else None)
+    atomic.write_text(out / "scores.jsonl", "".join(json.dumps(r, default=str) + "\n" for r in score_log))
+    atomic.write_parquet(out / "selection.parquet", table)
+
+    outcomes = [trajs[k].outcome for k in keys if trajs[k].source == "rollout"]
+    summary = {
+        **sel.summary,
+        "curation": c.name,
+        "scorer": provenance,
+        "dataset": cfg.dataset.name,
+        "episodes": {
+            "demo": sum(trajs[k].source == "demo" for k in keys),
+            "rollout": sum(trajs[k].source == "rollout" for k in keys),
+            "rollout_success": sum(o is True for o in outcomes),
+            "rollout_failure": sum(o is False for o in outcomes),
+        },
+    }
+    plot = plots.progress_curves(
+        curves,
+        table,
+        rule.horizon,
+        out / "progress_curves.png",
+        f"{c.name}: rule={rule.name}",
+        c.plot_episodes,
+    )
+    summary["plot"] = str(plot) if plot else None
+    atomic.write_json(out / "summary.json", summary)
+    for w in summary["warnings"]:
+        log.warning(w)
+    return {**summary, "markdown": _markdown(summary, out)}
+
+
+def _markdown(s: dict[str, Any], out: Path) -> str:
+    ratio = (
+        "null (no rollout candidates)" if s["retained_ratio"] is None else f"{100 * s['retained_ratio']:.1f}%"
+    )
+    ep = s["episodes"]
+    lines = [
+        f"Curation `{s['curation']}`: scorer `{s['scorer'].get('scorer')}`, rule `{s['rule']}`, "
+        f"horizon H={s['horizon']}, units {s['units']}.",
+        "",
+        f"- **Retained ratio: {ratio}** ({s['rollout_kept']} of {s['rollout_candidates']} rollout chunks, "
+        "micro-averaged)",
+        f"- Episodes: {ep['demo']} demos (all {s['demo_chunks']} chunks kept), {ep['rollout']} rollouts "
+        f"({ep['rollout_success']} success, {ep['rollout_failure']} failure)",
+        "- Chunks with Δ = 0: "
+        + ("n/a" if s["zero_delta_fraction"] is None else f"{100 * s['zero_delta_fraction']:.1f}%"),
+        f"- Rollouts whose scorer failed (left out): {s['n_failed_episodes']}",
+    ]
+    if s.get("per_bin"):
+        lines += ["", "| bin | p range | candidates | kept | threshold Δ |", "|---|---|---|---|---|"]
+        for b in s["per_bin"]:
+            lines.append(
+                f"| {b['bin']} | [{b['low']:.3f}, {b['high']:.3f}) | {b['candidates']} | {b['kept']} "
+                f"| {b['threshold']} |"
+            )
+    for w in s["warnings"]:
+        lines.append(f"- WARNING: {w}")
+    if s.get("plot"):
+        lines += ["", f"![progress curves]({Path(s['plot']).relative_to(out.parent)})"]
+    lines += ["", f"Files: `{out}/selection.parquet`, `{out}/summary.json`, `{out}/progress.parquet`"]
+    return "\n".join(lines)

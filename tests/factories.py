@@ -1,0 +1,126 @@
+"""Tiny synthetic LeRobot datasets for tests (made with LeRobot's own writer; no simulator).
+
+Frames are solid colours whose red channel encodes the frame index (value = 10 * index mod 250), so a
+test can tell which original frame it decoded. Privileged features follow the ManiSkill demo contract.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+CAMERA = "observation.images.main"
+PRIVILEGED = {
+    "privileged.tcp_pos": 3,
+    "privileged.object_pos": 3,
+    "privileged.object_quat": 4,
+    "privileged.other_pos": 3,
+    "privileged.other_quat": 4,
+    "privileged.goal_pos": 3,
+    "privileged.goal_radius": 1,
+    "privileged.object_rest_z": 1,
+    "privileged.is_grasped": 1,
+    "privileged.is_placed": 1,
+}
+
+
+def features(image_size: int = 32) -> dict:
+    f = {
+        CAMERA: {
+            "dtype": "video",
+            "shape": (image_size, image_size, 3),
+            "names": ["height", "width", "channels"],
+        },
+        "observation.state": {"dtype": "float32", "shape": (9,), "names": None},
+        "action": {"dtype": "float32", "shape": (7,), "names": None},
+        "next.success": {"dtype": "float32", "shape": (1,), "names": None},
+    }
+    for k, d in PRIVILEGED.items():
+        f[k] = {"dtype": "float32", "shape": (d,), "names": None}
+    return f
+
+
+def frame_value(i: int) -> int:
+    return (10 * i) % 250
+
+
+def pick_place_states(n: int, success: bool) -> dict[str, np.ndarray]:
+    """A scripted privileged-state sequence: reach, grasp, lift, carry, lower, release (success) or
+    drop halfway (failure). Positions in metres; arrays (n, d)."""
+    t = np.linspace(0.0, 1.0, n)
+    obj0 = np.array([0.0, 0.1, 0.02])
+    goal = np.array([0.0, -0.1, 0.0])
+    tcp0 = np.array([0.0, 0.1, 0.2])
+    tcp = np.zeros((n, 3))
+    obj = np.tile(obj0, (n, 1))
+    grasp = np.zeros(n)
+    for i, s in enumerate(t):
+        if s < 0.25:  # reach
+            tcp[i] = tcp0 + (obj0 - tcp0) * (s / 0.25)
+        elif s < 0.45:  # lift
+            tcp[i] = obj0 + np.array([0, 0, 0.08]) * ((s - 0.25) / 0.2)
+            obj[i], grasp[i] = tcp[i], 1
+        elif s < 0.75:  # carry
+            a = (s - 0.45) / 0.3
+            tcp[i] = obj0 + np.array([0, 0, 0.08]) + (goal + [0, 0, 0.02] - obj0) * np.array([a, a, 0])
+            obj[i], grasp[i] = tcp[i], 1
+        else:  # lower and release
+            a = min(1.0, (s - 0.75) / 0.15)
+            tcp[i] = goal + np.array([0, 0, 0.02 + 0.08 * (1 - a)])
+            obj[i], grasp[i] = tcp[i], 1.0 if a < 1 else 0.0
+    if not success:  # drop at mid-carry: the object falls to the table and stays
+        k = int(0.6 * n)
+        obj[k:] = obj[k] * [1, 1, 0] + [0, 0, 0.02]
+        grasp[k:] = 0
+    placed = (np.linalg.norm(obj[:, :2] - goal[:2], axis=1) < 0.03) & (np.abs(obj[:, 2] - 0.02) < 0.005)
+    ok = placed & (grasp == 0)
+    return {
+        "privileged.tcp_pos": tcp,
+        "privileged.object_pos": obj,
+        "privileged.object_quat": np.tile([1.0, 0, 0, 0], (n, 1)),
+        "privileged.other_pos": np.tile([0.1, 0.0, 0.02], (n, 1)),
+        "privileged.other_quat": np.tile([1.0, 0, 0, 0], (n, 1)),
+        "privileged.goal_pos": np.tile(goal, (n, 1)),
+        "privileged.goal_radius": np.full((n, 1), 0.03),
+        "privileged.object_rest_z": np.full((n, 1), 0.02),
+        "privileged.is_grasped": grasp[:, None],
+        "privileged.is_placed": placed[:, None].astype(float),
+        "next.success": ok[:, None].astype(float),
+    }
+
+
+def make_dataset(
+    root: Path,
+    episodes: list[dict],
+    repo_id: str = "test/tiny",
+    fps: int = 10,
+    image_size: int = 32,
+) -> Path:
+    """Write a LeRobotDataset v3 at ``root``.
+
+    Each episode dict: ``n`` frames, ``task`` (instruction), optional ``success`` (bool, default True).
+    """
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    ds = LeRobotDataset.create(
+        repo_id, fps, features(image_size), root=root, use_videos=True, video_backend="pyav"
+    )
+    for ep in episodes:
+        n = ep["n"]
+        states = pick_place_states(n, ep.get("success", True))
+        for i in range(n):
+            img = np.zeros((image_size, image_size, 3), np.uint8)
+            img[..., 0] = frame_value(i)
+            img[..., 1] = 40 * (len(ep["task"]) % 6)
+            frame = {
+                CAMERA: img,
+                "observation.state": np.full(9, i, np.float32),
+                "action": np.full(7, 0.1 * i, np.float32),
+                "task": ep["task"],
+            }
+            frame |= {k: v[i].astype(np.float32) for k, v in states.items()}
+            ds.add_frame(frame)
+        ds.save_episode()
+    ds.finalize()
+    return Path(root)

@@ -1,0 +1,61 @@
+"""ARS-Learn entry point: ``python train.py [stages=[curate]] [curation=privileged] [key=value ...]``.
+
+Runs the stages named in ``cfg.stages`` in order, each writing under its own subfolder of the run
+directory, then writes ``report.json`` and ``report.md`` at the top of the run directory.
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+from pathlib import Path
+
+import hydra
+from omegaconf import DictConfig, OmegaConf
+
+from ars.config import ConfigError, register, validate
+
+register()
+log = logging.getLogger("ars_learn")
+
+
+def _stage(name: str):
+    if name == "curate":
+        from ars import stage_curate
+
+        return stage_curate.run
+    raise ConfigError(f"stage {name!r} is not available")
+
+
+@hydra.main(version_base="1.3", config_path="configs", config_name="config")
+def main(cfg: DictConfig) -> None:
+    from ars.curation.rules import RuleError
+    from ars.curve import CurveError
+    from ars.scorers import UnknownScorer
+    from ars.trajectory import TrajectoryError
+
+    try:
+        validate(cfg)
+        run_dir = Path(cfg.run_dir)
+        resolved = OmegaConf.to_container(cfg, resolve=True)
+        results = {}
+        for name in cfg.stages:
+            log.info("stage %s -> %s", name, run_dir / name)
+            results[name] = _stage(name)(cfg, run_dir)
+        from ars import run_report
+
+        js, md = run_report.write(run_dir, resolved, results)
+    except (ConfigError, TrajectoryError, RuleError, CurveError, UnknownScorer, FileNotFoundError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        sys.exit(2)
+    print(f"report: {md}\n        {js}")
+    if "curate" in results:
+        r = results["curate"]
+        ratio = "null" if r["retained_ratio"] is None else f"{r['retained_ratio']:.3f}"
+        print(f"curation: retained_ratio={ratio} -> {run_dir / 'curate' / 'selection.parquet'}")
+        if r.get("plot"):
+            print(f"plot:   {r['plot']}")
+
+
+if __name__ == "__main__":
+    main()
