@@ -75,6 +75,7 @@ class LeRobotEpisodes:
     """The episodes of one LeRobot dataset."""
 
     def __init__(self, spec: DatasetSpec, camera: str, outcome: OutcomeSpec, offset: int = 0):
+        from lerobot.datasets.dataset_metadata import LeRobotDatasetMetadata
         from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
         self.spec, self.camera, self.outcome, self.offset = spec, camera, outcome, offset
@@ -92,8 +93,17 @@ class LeRobotEpisodes:
                 f"dataset {spec.name}: format {version or 'unknown'} at {root}; convert it with LeRobot's "
                 f"converter: python -m lerobot.scripts.convert_dataset_v21_to_v30 --repo-id={spec.repo_id}"
             )
-        self.ds = LeRobotDataset(spec.repo_id, root=root, video_backend="pyav")
-        meta = self.ds.meta
+        meta = LeRobotDatasetMetadata(spec.repo_id, root=root)
+        # LeRobotDataset downloads whatever is missing locally from the hub: check files first.
+        for ep in range(meta.total_episodes):
+            key = EpisodeKey(spec.name, ep, offset + ep)
+            data = root / meta.get_data_file_path(ep)
+            if not data.is_file():
+                raise TrajectoryError(f"{key}: data file {data} is missing")
+            for vk in meta.video_keys:
+                video = root / meta.get_video_file_path(ep, vk)
+                if not video.is_file():
+                    raise TrajectoryError(f"{key}: video file {video} is missing")
         if camera not in meta.video_keys:
             raise TrajectoryError(
                 f"dataset {spec.name}: camera {camera!r} is not a video feature; available: {meta.video_keys}"
@@ -103,6 +113,7 @@ class LeRobotEpisodes:
                 f"dataset {spec.name}: outcome feature {outcome.feature!r} not found; features: "
                 f"{sorted(meta.features)} (set dataset.outcome.kind=table or none)"
             )
+        self.ds = LeRobotDataset(spec.repo_id, root=root, video_backend="pyav")
         self.fps = float(meta.fps)
         h, w = meta.features[camera]["shape"][:2]
         self.size = (int(h), int(w))

@@ -2,10 +2,10 @@
 #   python train.py curation=privileged curation.rule=stage curation.bins=8 curation.alpha=0.3
 defaults:
   - ars_schema
+  - _self_
   - dataset: maniskill_demo
   - curation: privileged
-  - optional experiment: null
-  - _self_
+  - optional experiment: null   # experiment=<name>: an overlay reproducing a setting of the paper
 
 stages: [curate]          # curate | train | evaluate, run in this order
 seed: 0

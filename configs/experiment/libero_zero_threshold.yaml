@@ -1,0 +1,6 @@
+# @package _global_
+# The simulation protocol of the paper (sec:bc): zero threshold, H = 10, rollouts only, demos not scored.
+curation:
+  rule: zero
+  horizon: 10
+  score_demos: false

@@ -1,0 +1,44 @@
+"""Shared fixtures: tiny LeRobot datasets made once per test session (no simulator)."""
+
+from __future__ import annotations
+
+import shutil
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from factories import make_dataset  # noqa: E402
+
+TASK_A = "pick up the red cube and place it on the target"
+TASK_B = "pick up the blue sphere and place it on the target"
+
+
+@pytest.fixture(scope="session")
+def tiny_data(tmp_path_factory) -> dict[str, Path]:
+    """Two datasets: ``demos`` (2 successful episodes) and ``rollouts`` (success, failure, and a 4-frame
+    episode shorter than the horizon used in the tests). Read-only: copy before tampering."""
+    root = tmp_path_factory.mktemp("tiny_data")
+    demos = make_dataset(
+        root / "demos", [dict(n=24, task=TASK_A), dict(n=20, task=TASK_B)], repo_id="test/demos"
+    )
+    rollouts = make_dataset(
+        root / "rollouts",
+        [
+            dict(n=30, task=TASK_A),
+            dict(n=26, task=TASK_B, success=False),
+            dict(n=4, task=TASK_A, success=False),
+        ],
+        repo_id="test/rollouts",
+    )
+    return {"demos": demos, "rollouts": rollouts}
+
+
+@pytest.fixture
+def rollouts_copy(tiny_data, tmp_path) -> Path:
+    """A writable copy of the rollouts dataset, for tests that corrupt it."""
+    dst = tmp_path / "rollouts"
+    shutil.copytree(tiny_data["rollouts"], dst)
+    return dst

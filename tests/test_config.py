@@ -1,0 +1,115 @@
+"""The Hydra config tree: every preset composes and validates; bad options fail naming the key."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_dir
+
+from ars.config import REPO_ROOT, ConfigError, register, validate
+
+CONFIGS = REPO_ROOT / "configs"
+register()
+
+
+def _compose(overrides):
+    with initialize_config_dir(config_dir=str(CONFIGS), version_base="1.3"):
+        return compose(config_name="config", overrides=overrides)
+
+
+def _names(group):
+    return sorted(p.stem for p in (CONFIGS / group).glob("*.yaml"))
+
+
+@pytest.mark.parametrize("name", _names("curation"))
+def test_every_curation_preset_composes(name):
+    cfg = _compose([f"curation={name}"])
+    validate(cfg)
+    assert cfg.curation.name == name
+
+
+@pytest.mark.parametrize("name", _names("experiment"))
+def test_every_experiment_composes(name):
+    cfg = _compose([f"experiment={name}"])
+    validate(cfg)
+    assert cfg.curation.rule in ("zero", "stage")
+
+
+def test_experiment_overlays_the_curation_preset():
+    cfg = _compose(["curation=privileged", "experiment=stage_bins_realrobot"])
+    assert (cfg.curation.rule, cfg.curation.bins, cfg.curation.alpha, cfg.curation.horizon) == (
+        "stage",
+        8,
+        0.3,
+        50,
+    )
+
+
+def test_default_is_the_embedded_maniskill_data_with_privileged_zero_threshold():
+    cfg = _compose([])
+    assert cfg.dataset.name == "maniskill_demo" and cfg.dataset.build.kind == "maniskill_demo"
+    assert cfg.curation.scorer.name == "privileged" and cfg.curation.rule == "zero"
+    assert list(cfg.stages) == ["curate"]
+
+
+def test_preset_keys_are_overridable():
+    cfg = _compose(["curation=privileged", "curation.rule=stage", "curation.bins=8", "curation.alpha=0.3"])
+    validate(cfg)
+    assert (cfg.curation.rule, cfg.curation.bins, cfg.curation.alpha) == ("stage", 8, 0.3)
+
+
+def test_lerobot_dataset_config_needs_a_root():
+    cfg = _compose(["dataset=lerobot", "dataset.datasets.0.root=/data/x"])
+    validate(cfg)
+    assert cfg.dataset.datasets[0].root == "/data/x"
+
+
+@pytest.mark.parametrize(
+    "overrides, match",
+    [
+        (
+            ["curation.rule=best"],
+            r"curation.rule='best' is not valid; choose one of: none, success_only, zero",
+        ),
+        (["curation.alpha=2"], r"curation: alpha must lie in \(0, 1\]"),
+        (["curation.horizon=0"], "horizon must be an integer >= 1"),
+        (
+            ["curation.scorer.name=gpt"],
+            r"curation.scorer.name='gpt' is not valid; choose one of: none, privileged",
+        ),
+        (["stages=[curate,plot]"], r"stages='plot' is not valid; choose one of: curate, train, evaluate"),
+        (["stages=[curate,train]"], "'train' is not available in this version yet"),
+        (["dataset.outcome.kind=label"], "dataset.outcome.kind='label'"),
+        (["dataset.datasets.0.source=demos"], r"dataset.datasets\[0\].source='demos'"),
+        (["dataset.datasets.0.name=a/b"], r"dataset.datasets\[0\].name='a/b'"),
+    ],
+)
+def test_bad_values_name_the_key(overrides, match):
+    with pytest.raises(ConfigError, match=match):
+        validate(_compose(overrides))
+
+
+def _train(*args, cwd=REPO_ROOT):
+    return subprocess.run(
+        [sys.executable, str(Path(REPO_ROOT) / "train.py"), *args], capture_output=True, text=True, cwd=cwd
+    )
+
+
+def test_unknown_option_lists_the_choices():
+    proc = _train("curation=nope")
+    assert proc.returncode != 0
+    assert "Could not find 'curation/nope'" in proc.stderr
+    assert "privileged" in proc.stderr and "vanilla" in proc.stderr
+
+
+def test_wrongly_typed_value_names_the_key():
+    proc = _train("curation.bins=many")
+    assert proc.returncode != 0
+    assert "curation.bins" in proc.stderr and "many" in proc.stderr
+
+
+def test_unknown_key_is_refused():
+    proc = _train("curation.bnis=4")
+    assert proc.returncode != 0
+    assert "bnis" in proc.stderr
