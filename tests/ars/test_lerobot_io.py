@@ -3,23 +3,23 @@
 import numpy as np
 import pandas as pd
 import pytest
+from factories import frame_value
 
 from ars.atomic import write_parquet
 from ars.lerobot_io import DatasetSpec, EpisodeCatalog, LeRobotEpisodes, OutcomeSpec
 from ars.trajectory import TrajectoryError
-from factories import frame_value
 
 CAM = "observation.images.main"
 
 
-def catalog(tiny_data, outcome=OutcomeSpec()):
+def catalog(tiny_data, outcome=None):
     return EpisodeCatalog(
         [
             DatasetSpec("demos", "test/demos", tiny_data["demos"], "demo"),
             DatasetSpec("rollouts", "test/rollouts", tiny_data["rollouts"], "rollout"),
         ],
         CAM,
-        outcome,
+        outcome or OutcomeSpec(),
     )
 
 
