@@ -29,13 +29,13 @@ def score_episodes(
     hits = 0
     bar = tqdm(keys, desc=f"scoring ({scorer.name})", unit="ep", disable=not progress)
     for key in bar:
-        cached = cache.get(key)
+        traj = open_episode(key)
+        cached = cache.get(traj)
         if cached is not None and (cached.status == "ok" or not retry_failed):
             out[key] = cached
             hits += 1
             bar.set_postfix(cached=hits)
             continue
-        traj = open_episode(key)
         try:
             score = scorer.score(traj)
         except TrajectoryError:
@@ -43,7 +43,7 @@ def score_episodes(
         except Exception as e:  # noqa: BLE001 - a scorer failure is recorded, not fatal
             score = EpisodeScore.failed(key.index, f"{type(e).__name__}: {e}", scorer.provenance())
         _check(score, traj)
-        cache.put(key, score)
+        cache.put(traj, score)
         out[key] = score
     return out
 

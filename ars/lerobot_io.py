@@ -118,9 +118,13 @@ class LeRobotEpisodes:
         h, w = meta.features[camera]["shape"][:2]
         self.size = (int(h), int(w))
         self.episodes = meta.episodes
+        # Metadata fingerprint: format, features, and each episode's length and instruction.
+        listing = [
+            [int(n), list(t or [])]
+            for n, t in zip(self.episodes["length"], self.episodes["tasks"], strict=True)
+        ]
         self.fingerprint = hashlib.sha256(
-            (root / "meta" / "info.json").read_bytes()
-            + json.dumps([int(x) for x in self.episodes["length"]]).encode()
+            (root / "meta" / "info.json").read_bytes() + json.dumps(listing).encode()
         ).hexdigest()[:16]
 
     def __len__(self) -> int:
@@ -287,6 +291,3 @@ class EpisodeCatalog:
 
     def source_of(self, key: EpisodeKey) -> str:
         return self.part(key)._source(key.local_index)
-
-    def fingerprint(self) -> str:
-        return hashlib.sha256("|".join(p.fingerprint for p in self.parts).encode()).hexdigest()[:16]

@@ -1,9 +1,10 @@
 """Score cache: one JSON file per episode, keyed on everything that produced the score.
 
-Layout: ``<root>/<scorer>/<key>/<dataset>_<episode:06d>.json`` where ``key`` hashes the scorer's
-provenance and the dataset fingerprint; ``<root>/<scorer>/<key>/provenance.json`` says what the key
-stands for. Changing any provenance field (model, prompt version, settings, dataset) changes the key,
-so the episode is scored again; rerunning with the same settings never calls the scorer twice.
+Layout: ``<root>/<scorer>/<key>/<dataset>-<fingerprint>/<episode:06d>.json``. ``key`` hashes the scorer's
+provenance (model, endpoint, prompt version, settings, ...); ``provenance.json`` beside it says what the
+key stands for. The dataset fingerprint (its metadata) names the subfolder. Changing any of them scores
+the episode again; rerunning with the same settings never calls the scorer twice, and adding a dataset
+to the config does not rescore the others.
 """
 
 from __future__ import annotations
@@ -14,34 +15,35 @@ from pathlib import Path
 
 from ars import atomic
 from ars.scorers.base import EpisodeScore
-from ars.trajectory import EpisodeKey
+from ars.trajectory import Trajectory
 
 
-def cache_key(provenance: dict, dataset_fingerprint: str) -> str:
-    blob = json.dumps({"provenance": provenance, "dataset": dataset_fingerprint}, sort_keys=True, default=str)
-    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+def cache_key(provenance: dict) -> str:
+    return hashlib.sha256(json.dumps(provenance, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
 class ScoreCache:
-    def __init__(self, root: Path, provenance: dict, dataset_fingerprint: str):
+    def __init__(self, root: Path, provenance: dict):
         self.provenance = provenance
-        self.key = cache_key(provenance, dataset_fingerprint)
+        self.key = cache_key(provenance)
         self.dir = Path(root) / str(provenance.get("scorer", "scorer")) / self.key
-        self._meta = {"provenance": provenance, "dataset_fingerprint": dataset_fingerprint}
 
-    def path(self, key: EpisodeKey) -> Path:
-        return self.dir / f"{key.dataset}_{key.local_index:06d}.json"
+    def path(self, traj: Trajectory) -> Path:
+        dataset_fp = traj.fingerprint.split(":")[0] or "nofp"
+        return self.dir / f"{traj.key.dataset}-{dataset_fp}" / f"{traj.key.local_index:06d}.json"
 
-    def get(self, key: EpisodeKey) -> EpisodeScore | None:
-        p = self.path(key)
+    def get(self, traj: Trajectory) -> EpisodeScore | None:
+        p = self.path(traj)
         if not p.is_file():
             return None
         try:
-            return EpisodeScore.from_dict(json.loads(p.read_text()))
+            score = EpisodeScore.from_dict(json.loads(p.read_text()))
         except (json.JSONDecodeError, TypeError):
-            return None  # unreadable entries are rescored and overwritten
+            return None  # an unreadable entry is rescored and overwritten
+        score.episode_index = traj.key.index  # global indices depend on the config's dataset order
+        return score
 
-    def put(self, key: EpisodeKey, score: EpisodeScore) -> None:
+    def put(self, traj: Trajectory, score: EpisodeScore) -> None:
         if not (self.dir / "provenance.json").is_file():
-            atomic.write_json(self.dir / "provenance.json", self._meta)
-        atomic.write_json(self.path(key), score.to_dict())
+            atomic.write_json(self.dir / "provenance.json", self.provenance)
+        atomic.write_json(self.path(traj), score.to_dict())

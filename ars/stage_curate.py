@@ -62,7 +62,7 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     if c.scorer.name != "none":
         scorer = make_scorer(c.scorer.name, **dict(c.scorer.params))
         provenance = scorer.provenance()
-        cache = ScoreCache(Path(cfg.paths.cache_dir), provenance, catalog.fingerprint())
+        cache = ScoreCache(Path(cfg.paths.cache_dir), provenance)
         scores = score_episodes(to_score, trajs.__getitem__, scorer, cache, c.retry_failed, cfg.progress_bars)
 
     curves, failed, unscored_demos, unscored_roll, rows, score_log = [], [], [], [], [], []
