@@ -7,6 +7,7 @@ directory, then writes ``report.json`` and ``report.md`` at the top of the run d
 from __future__ import annotations
 
 import logging
+import os
 import sys
 from pathlib import Path
 
@@ -16,6 +17,7 @@ from omegaconf import DictConfig, OmegaConf
 from ars.config import ConfigError, register, validate
 
 register()
+os.environ.setdefault("SVT_LOG", "1")  # LeRobot's AV1 encoder prints a banner per episode otherwise
 log = logging.getLogger("ars_learn")
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 import sys
 from pathlib import Path
@@ -9,6 +10,7 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
+os.environ.setdefault("SVT_LOG", "1")  # the AV1 encoder's banner on every episode is noise
 
 from factories import make_dataset  # noqa: E402
 

@@ -1,0 +1,44 @@
+"""The curate stage in-process: episodes whose scorer failed are left out of the pool and counted.
+
+Uses a TEST DOUBLE scorer (scripted, no model) registered for the test only.
+"""
+
+import json
+
+import pandas as pd
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+
+from ars import stage_curate
+from ars.config import REPO_ROOT, register, validate
+from ars.scorers import SCORERS
+from test_batch import ScriptedScorer
+
+
+def test_failed_rollouts_are_left_out_and_counted(tiny_data, tmp_path, monkeypatch):
+    monkeypatch.setitem(SCORERS, "scripted_test_double", lambda **kw: ScriptedScorer(fail={3}))
+    register()
+    with initialize_config_dir(config_dir=str(REPO_ROOT / "configs"), version_base="1.3"):
+        cfg = compose(
+            config_name="config",
+            overrides=[
+                "dataset=lerobot",
+                f"dataset.datasets=[{{name: d, repo_id: test/demos, root: '{tiny_data['demos']}', source: demo}},"
+                f"{{name: r, repo_id: test/rollouts, root: '{tiny_data['rollouts']}', source: rollout}}]",
+                "curation.scorer.name=scripted_test_double",
+                "curation.horizon=5",
+                f"paths.data_dir={tmp_path}",
+                f"run_dir={tmp_path / 'run'}",
+                "progress_bars=false",
+            ],
+        )
+    OmegaConf.set_struct(cfg, False)
+    validate(cfg)
+    result = stage_curate.run(cfg, tmp_path / "run")
+    assert result["failed_episodes"] == [3] and result["n_failed_episodes"] == 1
+    sel = pd.read_parquet(tmp_path / "run" / "curate" / "selection.parquet")
+    assert 3 not in set(sel.episode_index)
+    assert set(sel[sel.source == "rollout"].episode_index) == {2}
+    lines = [json.loads(x) for x in (tmp_path / "run" / "curate" / "scores.jsonl").read_text().splitlines()]
+    assert [x["status"] for x in lines] == ["ok", "failed", "ok"]
+    assert "Rollouts whose scorer failed (left out): 1" in result["markdown"]
