@@ -8,11 +8,11 @@ import json
 import pandas as pd
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
+from test_batch import ScriptedScorer
 
 from ars import stage_curate
 from ars.config import REPO_ROOT, register, validate
 from ars.scorers import SCORERS
-from test_batch import ScriptedScorer
 
 
 def test_failed_rollouts_are_left_out_and_counted(tiny_data, tmp_path, monkeypatch):
@@ -23,7 +23,8 @@ def test_failed_rollouts_are_left_out_and_counted(tiny_data, tmp_path, monkeypat
             config_name="config",
             overrides=[
                 "dataset=lerobot",
-                f"dataset.datasets=[{{name: d, repo_id: test/demos, root: '{tiny_data['demos']}', source: demo}},"
+                "dataset.datasets=["
+                f"{{name: d, repo_id: test/demos, root: '{tiny_data['demos']}', source: demo}},"
                 f"{{name: r, repo_id: test/rollouts, root: '{tiny_data['rollouts']}', source: rollout}}]",
                 "curation.scorer.name=scripted_test_double",
                 "curation.horizon=5",
