@@ -18,7 +18,7 @@ lint: setup
 	.venv/bin/ruff format --check .
 
 bench: setup
-	$(PY) bench/bench_demo_generation.py
+	@for f in bench/bench_*.py; do echo "== $$f"; $(PY) $$f || exit 1; done
 
 clean-demo:
 	rm -rf data/maniskill_demo
