@@ -55,6 +55,8 @@ def parse(argv: list[str], spec: dict[str, Arg]) -> dict[str, Any]:
         key, raw = tok.split("=", 1)
         if key not in spec:
             raise ArgError(f"unknown key {key!r}; known keys: {', '.join(spec)}")
+        if key in out:
+            raise ArgError(f"key {key!r} given twice")
         out[key] = _convert(key, raw, spec[key])
     for key, s in spec.items():
         if key not in out:

@@ -34,7 +34,7 @@ def features(image_size: int = 32) -> dict:
         },
         "observation.state": {"dtype": "float32", "shape": (9,), "names": None},
         "action": {"dtype": "float32", "shape": (7,), "names": None},
-        "next.success": {"dtype": "float32", "shape": (1,), "names": None},
+        "next.success": {"dtype": "bool", "shape": (1,), "names": None},
     }
     for k, d in PRIVILEGED.items():
         f[k] = {"dtype": "float32", "shape": (d,), "names": None}
@@ -73,7 +73,7 @@ def pick_place_states(n: int, success: bool) -> dict[str, np.ndarray]:
         k = int(0.6 * n)
         obj[k:] = obj[k] * [1, 1, 0] + [0, 0, 0.02]
         grasp[k:] = 0
-    placed = (np.linalg.norm(obj[:, :2] - goal[:2], axis=1) < 0.03) & (np.abs(obj[:, 2] - 0.02) < 0.005)
+    placed = (np.linalg.norm(obj[:, :2] - goal[:2], axis=1) < 0.04) & (np.abs(obj[:, 2] - 0.02) < 0.005)
     ok = placed & (grasp == 0)
     return {
         "privileged.tcp_pos": tcp,
@@ -82,11 +82,11 @@ def pick_place_states(n: int, success: bool) -> dict[str, np.ndarray]:
         "privileged.other_pos": np.tile([0.1, 0.0, 0.02], (n, 1)),
         "privileged.other_quat": np.tile([1.0, 0, 0, 0], (n, 1)),
         "privileged.goal_pos": np.tile(goal, (n, 1)),
-        "privileged.goal_radius": np.full((n, 1), 0.03),
+        "privileged.goal_radius": np.full((n, 1), 0.04),
         "privileged.object_rest_z": np.full((n, 1), 0.02),
         "privileged.is_grasped": grasp[:, None],
         "privileged.is_placed": placed[:, None].astype(float),
-        "next.success": ok[:, None].astype(float),
+        "next.success": ok[:, None],
     }
 
 
@@ -119,7 +119,7 @@ def make_dataset(
                 "action": np.full(7, 0.1 * i, np.float32),
                 "task": ep["task"],
             }
-            frame |= {k: v[i].astype(np.float32) for k, v in states.items()}
+            frame |= {k: v[i] if v.dtype == bool else v[i].astype(np.float32) for k, v in states.items()}
             ds.add_frame(frame)
         ds.save_episode()
     ds.finalize()
