@@ -150,7 +150,15 @@ def build_demo_data(
 
     counts = {"demo": args.demos, "rollout": args.rollouts}
     for source, (_folder, repo_id) in DATASETS.items():
-        write_dataset(_records(out_dir, source, counts[source]), paths[source], repo_id, FPS, image_size)
+        write_dataset(
+            _records(out_dir, source, counts[source]),
+            paths[source],
+            repo_id,
+            FPS,
+            image_size,
+            total=counts[source],
+            progress=args.progress,
+        )
     t2 = time.perf_counter()
     write_json(
         out_dir / MANIFEST,

@@ -43,12 +43,23 @@ def read_sidecar(root: Path) -> pd.DataFrame:
 
 
 def write_dataset(
-    records: Iterable[EpisodeRecord], root: Path, repo_id: str, fps: int, image_size: int
+    records: Iterable[EpisodeRecord],
+    root: Path,
+    repo_id: str,
+    fps: int,
+    image_size: int,
+    total: int | None = None,
+    progress: bool = True,
 ) -> Path:
     """(Re)write the dataset at ``root`` from ``records`` (a partial dataset there is deleted first)."""
+    import av.logging
+    import datasets
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
+    from tqdm.auto import tqdm
 
     os.environ.setdefault("SVT_LOG", "1")  # libsvtav1 prints its whole config per video otherwise
+    datasets.disable_progress_bars()  # one "Map" bar per episode otherwise; ours below covers it
+    av.logging.set_level(av.logging.ERROR)  # and one FFmpeg "second pass" line per video
     root = Path(root)
     if root.exists():
         shutil.rmtree(root)
@@ -66,7 +77,8 @@ def write_dataset(
     )
     rows: list[dict] = []
     keys = [k for k in lerobot_features(image_size) if k != IMAGE_KEY]
-    for episode_index, record in enumerate(records):
+    bar = tqdm(records, total=total, desc=f"writing {root.name}", unit="ep", disable=not progress)
+    for episode_index, record in enumerate(bar):
         arrays, task = record.arrays, record.meta.instruction
         for k in range(record.num_frames):
             frame = {key: arrays[key][k] for key in keys}
