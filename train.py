@@ -50,6 +50,12 @@ def main(cfg: DictConfig) -> None:
     except (ConfigError, TrajectoryError, RuleError, CurveError, UnknownScorer, FileNotFoundError) as e:
         print(f"error: {e}", file=sys.stderr)
         sys.exit(2)
+    except KeyboardInterrupt:
+        print(
+            "interrupted: finished episodes are cached (scores, demo data); rerun the same command to resume",
+            file=sys.stderr,
+        )
+        sys.exit(130)
     print(f"report: {md}\n        {js}")
     if "curate" in results:
         r = results["curate"]
