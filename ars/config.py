@@ -110,12 +110,35 @@ def _choice(key: str, value: str, choices: tuple[str, ...]) -> None:
         raise ConfigError(f"{key}={value!r} is not valid; choose one of: {', '.join(choices)}")
 
 
+def _missing_keys(node: Any, prefix: str = "") -> list[str]:
+    """Keys whose value is ``???``, without resolving interpolations (``${hydra:...}`` needs a live run)."""
+    from omegaconf import DictConfig, ListConfig
+
+    keys = list(node.keys()) if isinstance(node, DictConfig) else range(len(node))
+    out = []
+    for k in keys:
+        path = f"{prefix}[{k}]" if isinstance(node, ListConfig) else (f"{prefix}.{k}" if prefix else str(k))
+        if OmegaConf.is_missing(node, k):
+            out.append(path)
+        elif not OmegaConf.is_interpolation(node, k):
+            child = node._get_node(k)
+            if isinstance(child, DictConfig | ListConfig) and not child._is_none():
+                out += _missing_keys(child, path)
+    return out
+
+
 def validate(cfg: Any) -> None:
     """Check values beyond types; raise ConfigError naming the key."""
     from ars.curation.rules import RULES, RuleConfig, RuleError
     from ars.lerobot_io import OUTCOME_KINDS, SOURCES
-    from ars.scorers import SCORERS
+    from ars.scorers import SCORERS, ScorerParamsError, make_scorer
 
+    missing = _missing_keys(cfg)
+    if missing:
+        example = missing[0].replace("[", ".").replace("]", "")  # Hydra's override syntax for list items
+        raise ConfigError(
+            f"missing value for {', '.join(missing)} (set it on the command line: {example}=...)"
+        )
     stages = list(cfg.stages)
     if not stages:
         raise ConfigError(f"stages is empty; give some of: {', '.join(STAGES)}")
@@ -145,6 +168,11 @@ def validate(cfg: Any) -> None:
         raise ConfigError(f"dataset.max_episodes must be >= 1 or null, got {d.max_episodes}")
     c = cfg.curation
     _choice("curation.scorer.name", c.scorer.name, ("none", *sorted(SCORERS)))
+    if c.scorer.name != "none":
+        try:  # building a scorer is cheap; doing it here catches bad params before any data is built
+            make_scorer(c.scorer.name, **OmegaConf.to_container(c.scorer.params, resolve=True))
+        except ScorerParamsError as e:
+            raise ConfigError(str(e)) from None
     _choice("curation.rule", c.rule, RULES)
     try:
         RuleConfig(c.rule, c.horizon, c.bins, c.alpha, c.require_positive, c.include_tail)

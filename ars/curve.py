@@ -85,11 +85,12 @@ def densify(frames: np.ndarray, values: np.ndarray, last_frame: int, *, integer:
         frames: int array (N,) of native frame indices, strictly increasing, must include 0 and last_frame.
         values: array (N,) of progress (float) or points (int) at those frames.
         last_frame: T.
-        integer: round the interpolated values to the nearest integer (half away from zero) and return int64;
-            native integer frames keep their exact values.
+        integer: return int64, or None when linear interpolation between the native integer values does
+            not land on integers at every frame (sparse native frames). Rounding would turn a slow rise
+            into flat steps and change what the rules keep, so callers then compare in floats.
 
     Returns:
-        array (T+1,).
+        array (T+1,), or None (see ``integer``).
     """
     f = np.asarray(frames, dtype=np.int64)
     v = np.asarray(values, dtype=np.float64)
@@ -101,7 +102,22 @@ def densify(frames: np.ndarray, values: np.ndarray, last_frame: int, *, integer:
         raise CurveError(
             f"native predictions must include frame 0 and the last frame {last_frame}, got {f[0]}..{f[-1]}"
         )
-    dense = np.interp(np.arange(last_frame + 1), f, v)
     if integer:
-        return np.floor(dense + 0.5).astype(np.int64)
-    return dense
+        if not np.all(np.mod(v, 1) == 0):
+            raise CurveError("integer values (points) must be whole numbers")
+        num, den = _interp_fraction(f, v.astype(np.int64), last_frame)
+        if np.any(num % den):
+            return None
+        return num // den
+    return np.interp(np.arange(last_frame + 1), f, v)
+
+
+def _interp_fraction(f: np.ndarray, v: np.ndarray, last_frame: int) -> tuple[np.ndarray, np.ndarray]:
+    """Exact linear interpolation as integer numerator / denominator per frame."""
+    t = np.arange(last_frame + 1)
+    seg = np.clip(np.searchsorted(f, t, side="right") - 1, 0, max(f.size - 2, 0))
+    if f.size == 1:
+        return v[np.zeros_like(t)], np.ones_like(t)
+    a, b = f[seg], f[seg + 1]
+    num = v[seg] * (b - t) + v[seg + 1] * (t - a)
+    return num, b - a

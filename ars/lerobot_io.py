@@ -46,6 +46,8 @@ class OutcomeSpec:
     kind: ``none``; ``feature`` (a per-frame feature, e.g. ``next.success``; the episode's label is its
     value at the last frame > 0.5); ``table`` (a per-episode parquet or CSV with ``episode_index`` and
     ``column`` holding success|failure or a boolean; a relative path is relative to the dataset root).
+    One table shared by several datasets needs a ``dataset`` column naming the dataset of each row.
+    A demo dataset without a table has no labels (demos need none).
     """
 
     kind: str = "feature"
@@ -108,7 +110,8 @@ class LeRobotEpisodes:
             raise TrajectoryError(
                 f"dataset {spec.name}: camera {camera!r} is not a video feature; available: {meta.video_keys}"
             )
-        if outcome.kind == "feature" and outcome.feature not in meta.features:
+        self._labelled = outcome.kind != "feature" or outcome.feature in meta.features
+        if not self._labelled and spec.source != "demo":
             raise TrajectoryError(
                 f"dataset {spec.name}: outcome feature {outcome.feature!r} not found; features: "
                 f"{sorted(meta.features)} (set dataset.outcome.kind=table or none)"
@@ -118,33 +121,53 @@ class LeRobotEpisodes:
         h, w = meta.features[camera]["shape"][:2]
         self.size = (int(h), int(w))
         self.episodes = meta.episodes
-        # Metadata fingerprint: format, features, and each episode's length and instruction.
-        listing = [
-            [int(n), list(t or [])]
-            for n, t in zip(self.episodes["length"], self.episodes["tasks"], strict=True)
-        ]
-        self.fingerprint = hashlib.sha256(
-            (root / "meta" / "info.json").read_bytes() + json.dumps(listing).encode()
-        ).hexdigest()[:16]
+        self._info_bytes = (root / "meta" / "info.json").read_bytes()
 
     def __len__(self) -> int:
         return len(self.episodes)
 
+    def episode_fingerprint(self, local: int) -> str:
+        """Hash of the dataset's info, this episode's length and instruction, and its recorded per-frame
+        data (state, action, labels, ...), so re-recorded data changes it. Position-dependent columns
+        (global indices, file offsets) are left out: moving an episode does not rescore it. Video
+        pixels are not hashed (too slow at scale); a video re-encoded under unchanged data keeps the key."""
+        ep = self.episodes[local]
+        h = hashlib.sha256(self._info_bytes)
+        h.update(json.dumps([int(ep["length"]), list(ep["tasks"] or [])]).encode())
+        lo, hi = self._rows(local)
+        rows = self.ds.hf_dataset.with_format("numpy")[lo:hi]
+        for name in sorted(set(rows) - {"index", "episode_index", "task_index"}):
+            arr = np.asarray(rows[name])
+            h.update(name.encode())
+            h.update(
+                repr(arr.tolist()).encode() if arr.dtype == object else np.ascontiguousarray(arr).tobytes()
+            )
+        return h.hexdigest()[:16]
+
     def key(self, local: int) -> EpisodeKey:
         return EpisodeKey(self.spec.name, local, self.offset + local)
+
+    def _table_path(self) -> Path:
+        path = Path(self.outcome.table)
+        return path if path.is_absolute() else Path(self.spec.root) / path
 
     @cached_property
     def _table(self):
         import pandas as pd
 
-        path = Path(self.outcome.table)
-        if not path.is_absolute():
-            path = Path(self.spec.root) / path
+        path = self._table_path()
         if not path.is_file():
             raise TrajectoryError(f"dataset {self.spec.name}: episode table {path} does not exist")
         df = pd.read_csv(path) if path.suffix == ".csv" else pd.read_parquet(path)
         if "episode_index" not in df.columns:
             raise TrajectoryError(f"{path}: needs an episode_index column; has {list(df.columns)}")
+        if "dataset" in df.columns:
+            df = df[df["dataset"].astype(str) == self.spec.name]
+        if df["episode_index"].duplicated().any():
+            raise TrajectoryError(
+                f"{path}: repeats episode indices for dataset {self.spec.name}; a table shared by several "
+                "datasets needs a 'dataset' column"
+            )
         return df.set_index("episode_index")
 
     def _rows(self, local: int) -> tuple[int, int]:
@@ -190,7 +213,7 @@ class LeRobotEpisodes:
             outcome=self._outcome(local),
             _frames=lambda idx: self._decode(path, t0, idx, key),
             _feature=lambda name: self.feature(local, name),
-            fingerprint=f"{self.fingerprint}:{local}",
+            fingerprint=self.episode_fingerprint(local),
         )
 
     def _source(self, local: int) -> str:
@@ -210,8 +233,12 @@ class LeRobotEpisodes:
         where = str(self.key(local))
         if self.outcome.kind == "none":
             return None
+        if not self._labelled:
+            return None
         if self.outcome.kind == "feature":
             return bool(self.feature(local, self.outcome.feature)[-1, 0] > 0.5)
+        if self.spec.source == "demo" and not self._table_path().is_file():
+            return None
         table = self._table
         if self.outcome.column not in table.columns:
             raise TrajectoryError(

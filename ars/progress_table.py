@@ -56,10 +56,18 @@ def to_curves(
     """Dense curves, one per episode, each over frames 0..max(frame_index) of that episode.
 
     ``sources`` overrides the table's ``source`` column (default "rollout"); ``outcomes`` gives labels.
-    Points are interpolated in points and rounded to integers between native frames.
+    Points are kept when every episode's native points interpolate to whole points at every frame (dense
+    native predictions, as ARS writes); otherwise all curves are compared in floats.
     """
     curves = []
     has_points = "points" in df.columns
+    numeric = ["episode_index", "frame_index", "progress"] + (["points"] if has_points else [])
+    for col in numeric:
+        if not pd.api.types.is_numeric_dtype(df[col]) or pd.api.types.is_bool_dtype(df[col]):
+            raise CurveError(f"column {col!r} must be numeric, got dtype {df[col].dtype}")
+    for col in ("episode_index", "frame_index"):
+        if not np.all(np.mod(df[col].to_numpy(dtype=np.float64), 1) == 0):
+            raise CurveError(f"column {col!r} must hold whole numbers (original frame/episode indices)")
     for ep, g in df.sort_values(["episode_index", "frame_index"]).groupby("episode_index", sort=True):
         ep = int(ep)
         frames = g["frame_index"].to_numpy(dtype=np.int64)
@@ -70,19 +78,20 @@ def to_curves(
             progress = densify(frames, g["progress"].to_numpy(dtype=np.float64), last)
             points = None
             if has_points:
-                raw = g["points"].to_numpy()
-                if not np.all(np.equal(np.mod(raw, 1), 0)):
-                    raise CurveError("points must be integers")
-                points = densify(frames, raw.astype(np.int64), last, integer=True)
+                points = densify(frames, g["points"].to_numpy(dtype=np.float64), last, integer=True)
         except CurveError as e:
             raise CurveError(f"episode {ep}: {e}") from None
         if sources and ep in sources:
             source = sources[ep]
         elif "source" in g.columns:
+            if g["source"].nunique() > 1:
+                raise CurveError(f"episode {ep}: rows disagree on source {sorted(set(g['source']))}")
             source = str(g["source"].iloc[0])
         else:
             source = "rollout"
         curves.append(
-            Curve(ep, progress, points, scale if has_points else None, source, (outcomes or {}).get(ep))
+            Curve(
+                ep, progress, points, scale if points is not None else None, source, (outcomes or {}).get(ep)
+            )
         )
     return curves

@@ -1,10 +1,10 @@
 """Score cache: one JSON file per episode, keyed on everything that produced the score.
 
-Layout: ``<root>/<scorer>/<key>/<dataset>-<fingerprint>/<episode:06d>.json``. ``key`` hashes the scorer's
-provenance (model, endpoint, prompt version, settings, ...); ``provenance.json`` beside it says what the
-key stands for. The dataset fingerprint (its metadata) names the subfolder. Changing any of them scores
-the episode again; rerunning with the same settings never calls the scorer twice, and adding a dataset
-to the config does not rescore the others.
+Layout: ``<root>/<scorer>/<key>/<dataset>/<episode:06d>-<fingerprint>.json``. ``key`` hashes the
+scorer's provenance (model, endpoint, prompt version, settings, ...); ``provenance.json`` beside it says
+what the key stands for. The episode fingerprint hashes the dataset's info and the episode's metadata
+row, statistics included, so re-recorded or edited data is scored again. Rerunning with the same settings
+never calls the scorer twice; adding episodes or datasets does not rescore the others.
 """
 
 from __future__ import annotations
@@ -29,8 +29,8 @@ class ScoreCache:
         self.dir = Path(root) / str(provenance.get("scorer", "scorer")) / self.key
 
     def path(self, traj: Trajectory) -> Path:
-        dataset_fp = traj.fingerprint.split(":")[0] or "nofp"
-        return self.dir / f"{traj.key.dataset}-{dataset_fp}" / f"{traj.key.local_index:06d}.json"
+        fp = traj.fingerprint or "nofp"
+        return self.dir / traj.key.dataset / f"{traj.key.local_index:06d}-{fp}.json"
 
     def get(self, traj: Trajectory) -> EpisodeScore | None:
         p = self.path(traj)

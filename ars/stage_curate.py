@@ -25,6 +25,7 @@ from ars.score_cache import ScoreCache
 from ars.scorers import make_scorer
 
 log = logging.getLogger(__name__)
+OUTPUTS = ("progress.parquet", "scores.jsonl", "selection.parquet", "summary.json", "progress_curves.png")
 
 
 def ensure_data(cfg: Any, progress: bool) -> None:
@@ -47,6 +48,8 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     """Run the stage; returns the stage's report entry (summary fields + ``markdown``)."""
     out = Path(run_dir) / "curate"
     out.mkdir(parents=True, exist_ok=True)
+    for name in OUTPUTS:  # a rerun into the same run directory must not leave an older run's files
+        (out / name).unlink(missing_ok=True)
     c = cfg.curation
     rule = RuleConfig(c.rule, c.horizon, c.bins, c.alpha, c.require_positive, c.include_tail)
     ensure_data(cfg, cfg.progress_bars)
@@ -95,14 +98,14 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
         frames = np.asarray(s.frames, dtype=np.int64)
         points = None
         if s.points is not None:
+            points = densify(frames, np.asarray(s.points), t.last_frame, integer=True)
             scale = s.scale
-            points = densify(frames, np.asarray(s.points, dtype=np.int64), t.last_frame, integer=True)
         curves.append(
             Curve(
                 k.index,
                 densify(frames, np.asarray(s.progress), t.last_frame),
                 points,
-                s.scale,
+                s.scale if points is not None else None,
                 t.source,
                 t.outcome,
             )
@@ -192,5 +195,10 @@ def _markdown(s: dict[str, Any], out: Path) -> str:
         lines.append(f"- WARNING: {w}")
     if s.get("plot"):
         lines += ["", f"![progress curves]({Path(s['plot']).relative_to(out.parent)})"]
-    lines += ["", f"Files: `{out}/selection.parquet`, `{out}/summary.json`, `{out}/progress.parquet`"]
+    files = [
+        f"`{out / n}`"
+        for n in ("selection.parquet", "summary.json", "progress.parquet")
+        if (out / n).exists()
+    ]
+    lines += ["", "Files: " + ", ".join(files)]
     return "\n".join(lines)

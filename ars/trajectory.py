@@ -58,7 +58,7 @@ class Trajectory:
     outcome: bool | None
     _frames: FrameLoader = field(repr=False, compare=False)
     _feature: FeatureLoader = field(repr=False, compare=False)
-    fingerprint: str = ""
+    fingerprint: str = ""  # changes when the episode's recorded data or metadata changes (cache key)
 
     def __post_init__(self) -> None:
         if not self.instruction or not self.instruction.strip():

@@ -5,7 +5,7 @@ defaults:
   - _self_
   - dataset: maniskill_demo
   - curation: privileged
-  - optional experiment: null   # experiment=<name>: an overlay reproducing a setting of the paper
+  - experiment: null   # experiment=<name>: an overlay reproducing a setting of the paper
 
 stages: [curate]          # curate | train | evaluate, run in this order
 seed: 0

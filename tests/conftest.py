@@ -12,10 +12,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).parent))
 os.environ.setdefault("SVT_LOG", "1")  # the AV1 encoder's banner on every episode is noise
 
-from factories import make_dataset  # noqa: E402
-
-TASK_A = "pick up the red cube and place it on the target"
-TASK_B = "pick up the blue sphere and place it on the target"
+from factories import TASK_A, TASK_B, make_dataset  # noqa: E402
 
 
 @pytest.fixture(scope="session")

@@ -11,6 +11,8 @@ from pathlib import Path
 import numpy as np
 
 CAMERA = "observation.images.main"
+TASK_A = "pick up the red cube and place it on the target"
+TASK_B = "pick up the blue sphere and place it on the target"
 PRIVILEGED = {
     "privileged.tcp_pos": 3,
     "privileged.object_pos": 3,

@@ -83,6 +83,12 @@ def test_lerobot_dataset_config_needs_a_root():
         (["dataset.outcome.kind=label"], "dataset.outcome.kind='label'"),
         (["dataset.datasets.0.source=demos"], r"dataset.datasets\[0\].source='demos'"),
         (["dataset.datasets.0.name=a/b"], r"dataset.datasets\[0\].name='a/b'"),
+        (
+            ["dataset=lerobot"],
+            r"missing value for dataset.datasets\[0\].root .*dataset.datasets.0.root=\.\.\.",
+        ),
+        (["+curation.scorer.params.foo=1"], r"unknown parameter\(s\) \['foo'\]; accepted: success_feature"),
+        (["+curation.scorer.params.near=0.5"], r"need 0 < near < far"),
     ],
 )
 def test_bad_values_name_the_key(overrides, match):
@@ -113,3 +119,9 @@ def test_unknown_key_is_refused():
     proc = _train("curation.bnis=4")
     assert proc.returncode != 0
     assert "bnis" in proc.stderr
+
+
+def test_unknown_experiment_lists_the_choices():
+    proc = _train("experiment=nope")
+    assert proc.returncode != 0
+    assert "Could not find 'experiment/nope'" in proc.stderr and "stage_bins_realrobot" in proc.stderr

@@ -69,7 +69,7 @@ def test_curate_writes_the_contract_files(first_run):
 
 def test_rerun_reads_the_score_cache(first_run, tiny_data):
     tmp, _ = first_run
-    cache_files = sorted((tmp / "data" / "score_cache" / "privileged").rglob("rollouts-*/*.json"))
+    cache_files = sorted((tmp / "data" / "score_cache" / "privileged").rglob("rollouts/*.json"))
     assert len(cache_files) == 3
     before = [f.stat().st_mtime_ns for f in cache_files]
     proc = _run(tiny_data, tmp, "run2", "curation=privileged_stage")

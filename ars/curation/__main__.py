@@ -20,7 +20,8 @@ SPEC = {
     "progress": Arg(str, help="input progress parquet"),
     "out": Arg(str, help="output selection parquet"),
     "horizon": Arg(int, help="chunk horizon H in frames"),
-    "rule": Arg(str, "zero", "selection rule", choices=RULES),
+    # success_only needs outcome labels, which a progress table does not carry: use train.py for it.
+    "rule": Arg(str, "zero", "selection rule", choices=tuple(r for r in RULES if r != "success_only")),
     "bins": Arg(int, 8, "stage rule: number of progress bins B"),
     "alpha": Arg(float, 0.3, "stage rule: fraction kept per bin"),
     "require_positive": Arg(bool, False, "stage rule: also require delta > 0"),

@@ -94,7 +94,9 @@ def bin_index(
 ) -> np.ndarray:
     """Bin k of each p_t for half-open bins [k/B, (k+1)/B), with p = 1 in the last bin.
 
-    In points: k = floor(points * B / scale), computed in integers.
+    In points: k = floor(points * B / scale), computed in integers. In floats, k = floor(p * B) on the
+    binary value of p: a decimal like 0.57 that floats cannot hold exactly may land in the bin below
+    (exact for B a power of two, such as the default 8); integer scorers avoid this by writing points.
     """
     if points is not None:
         assert scale is not None
@@ -157,7 +159,8 @@ def select(
                     "episode_index": np.full(cand.frames.size, c.episode_index, dtype=np.int64),
                     "frame_index": cand.frames,
                     "progress": cand.p,
-                    "delta": cand.delta,
+                    # In points mode Δ is written as Δ_points / scale so its sign always matches `kept`.
+                    "delta": d / scale if use_points else d,
                     "kept": False,
                     "source": "rollout",
                     "_d": d,
@@ -239,9 +242,13 @@ def _stage(roll: pd.DataFrame, rule: RuleConfig, scale: int | None) -> tuple[np.
             chosen = chosen[d[chosen] > 0]
         kept[chosen] = True
         thr = None
+        tied_dropped = 0
         if chosen.size:
             t = d[chosen].min()
             thr = int(t) if scale else float(t)
+            # Chunks with Δ equal to the threshold that the tie-break left out: with ties, neither
+            # Δ > threshold nor Δ >= threshold reproduces the selection on its own.
+            tied_dropped = int(np.sum(d[idx] == t) - np.sum(d[chosen] == t))
         report.append(
             {
                 "bin": b,
@@ -250,6 +257,7 @@ def _stage(roll: pd.DataFrame, rule: RuleConfig, scale: int | None) -> tuple[np.
                 "candidates": int(n),
                 "kept": int(chosen.size),
                 "threshold": thr,
+                "tied_dropped": tied_dropped,
             }
         )
     return kept, report

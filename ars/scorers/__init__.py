@@ -18,13 +18,17 @@ class UnknownScorer(KeyError):
         return str(self.args[0])
 
 
+class ScorerParamsError(ValueError):
+    """Bad ``curation.scorer.params``; the message names the scorer and what it accepts."""
+
+
 def make_scorer(name: str, **params: Any) -> Scorer:
     if name not in SCORERS:
         raise UnknownScorer(f"unknown scorer {name!r}; known scorers: {', '.join(sorted(SCORERS))}")
     try:
         return SCORERS[name](**params)
-    except TypeError as e:
-        raise ValueError(f"scorer {name!r}: bad parameters {sorted(params)} ({e})") from None
+    except (TypeError, ValueError) as e:
+        raise ScorerParamsError(f"curation.scorer.params for scorer {name!r}: {e}") from None
 
 
-__all__ = ["SCORERS", "EpisodeScore", "Scorer", "UnknownScorer", "make_scorer"]
+__all__ = ["SCORERS", "EpisodeScore", "Scorer", "ScorerParamsError", "UnknownScorer", "make_scorer"]

@@ -37,8 +37,12 @@ class PlacementParams:
     up_tolerance: float = 0.01  # and this far above it
 
     def __post_init__(self) -> None:
-        if not (0 < self.near < self.far) or self.lift_height <= 0 or not (0 < self.cap <= 1):
-            raise ValueError(f"invalid privileged progress parameters: {self}")
+        if not 0 < self.near < self.far:
+            raise ValueError(f"need 0 < near < far (metres), got near={self.near}, far={self.far}")
+        if self.lift_height <= 0 or self.reach_tolerance < 0:
+            raise ValueError("lift_height must be > 0 and reach_tolerance >= 0 (metres)")
+        if not 0 < self.cap <= 1:
+            raise ValueError(f"cap must lie in (0, 1], got {self.cap}")
 
 
 def placement_score(r: np.ndarray, lift: np.ndarray, d: np.ndarray, cap: float = 0.98) -> np.ndarray:
@@ -114,8 +118,14 @@ class PrivilegedScorer:
     version = "1"
 
     def __init__(self, success_feature: str = "next.success", **params: float):
+        known = set(PlacementParams.__dataclass_fields__)
+        unknown = sorted(set(params) - known)
+        if unknown:
+            raise ValueError(
+                f"unknown parameter(s) {unknown}; accepted: success_feature, {', '.join(sorted(known))}"
+            )
         self.success_feature = success_feature
-        self.params = PlacementParams(**params)
+        self.params = PlacementParams(**{k: float(v) for k, v in params.items()})
 
     def provenance(self) -> dict:
         return {

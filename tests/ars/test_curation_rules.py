@@ -67,6 +67,7 @@ def test_zero_rule_in_integer_points():
     sel = select([c], RuleConfig("zero", horizon=1))
     assert kept_frames(sel, 0) == [0]
     assert sel.summary["units"] == "points/1000"
+    assert sel.table.delta.tolist() == [0.001, 0.0]  # written as Δ_points / scale
 
 
 def test_micro_average_over_episodes():
@@ -120,6 +121,7 @@ def test_stage_ties_broken_by_episode_then_frame():
     # n=5, keep 2: earliest (episode, frame) pairs among the equal deltas: (0,0) (0,1)
     assert kept_frames(sel, 0) == [0, 1]
     assert kept_frames(sel, 1) == []
+    assert sel.summary["per_bin"][0]["tied_dropped"] == 3
 
 
 def test_stage_keeps_nonpositive_unless_required():

@@ -3,7 +3,7 @@
 import numpy as np
 import pandas as pd
 import pytest
-from factories import frame_value
+from factories import TASK_A, TASK_B, frame_value, make_dataset
 
 from ars.atomic import write_parquet
 from ars.lerobot_io import DatasetSpec, EpisodeCatalog, LeRobotEpisodes, OutcomeSpec
@@ -168,3 +168,47 @@ def test_duplicate_dataset_names_refused(tiny_data):
     spec = DatasetSpec("same", "test/demos", tiny_data["demos"])
     with pytest.raises(TrajectoryError, match="unique"):
         EpisodeCatalog([spec, spec], CAM, OutcomeSpec())
+
+
+def test_shared_outcome_table_with_dataset_column(tiny_data, tmp_path):
+    table = tmp_path / "labels.csv"
+    pd.DataFrame(
+        {
+            "dataset": ["demos", "rollouts", "rollouts", "rollouts"],
+            "episode_index": [0, 0, 1, 2],
+            "outcome": ["success", "failure", "success", "failure"],
+        }
+    ).to_csv(table, index=False)
+    cat = catalog(tiny_data, OutcomeSpec(kind="table", table=str(table)))
+    assert [cat.open(k).outcome for k in cat.keys()] == [True, None, False, True, False]
+
+
+def test_shared_table_without_dataset_column_is_refused(tiny_data, tmp_path):
+    table = tmp_path / "labels.csv"
+    pd.DataFrame({"episode_index": [0, 0], "outcome": ["success", "failure"]}).to_csv(table, index=False)
+    part = LeRobotEpisodes(
+        DatasetSpec("r", "test/rollouts", tiny_data["rollouts"]),
+        CAM,
+        OutcomeSpec(kind="table", table=str(table)),
+    )
+    with pytest.raises(TrajectoryError, match="needs a 'dataset' column"):
+        part.open(0)
+
+
+def test_demo_dataset_without_labels_is_fine(tiny_data):
+    cat = catalog(tiny_data, OutcomeSpec(kind="table", table="absent.parquet"))
+    assert cat.open(cat.keys()[0]).outcome is None
+    with pytest.raises(TrajectoryError, match="absent.parquet does not exist"):
+        cat.open(cat.keys()[2])
+
+
+def test_fingerprint_changes_with_the_recorded_data(tiny_data, tmp_path):
+    same_shape = make_dataset(
+        tmp_path / "other",
+        [dict(n=30, task=TASK_A, success=False), dict(n=26, task=TASK_B), dict(n=4, task=TASK_A)],
+        repo_id="test/rollouts",
+    )
+    a = LeRobotEpisodes(DatasetSpec("r", "test/rollouts", tiny_data["rollouts"]), CAM, OutcomeSpec())
+    b = LeRobotEpisodes(DatasetSpec("r", "test/rollouts", same_shape), CAM, OutcomeSpec())
+    assert a.open(0).fingerprint != b.open(0).fingerprint
+    assert a.open(0).fingerprint == a.open(0).fingerprint

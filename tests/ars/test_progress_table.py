@@ -10,7 +10,8 @@ import pytest
 
 from ars import atomic, progress_table
 from ars.curation.__main__ import main
-from ars.curve import CurveError
+from ars.curation.rules import RuleConfig, select
+from ars.curve import CurveError, densify
 
 
 def write(tmp_path, df, scale=None):
@@ -25,13 +26,36 @@ def test_sparse_native_frames_are_interpolated():
     assert np.allclose(c.progress, [0.0, 0.25, 0.5, 0.5, 0.5])
 
 
-def test_points_interpolate_to_rounded_integers(tmp_path):
+def test_points_that_interpolate_exactly_stay_integers(tmp_path):
     df = pd.DataFrame(
-        {"episode_index": [0, 0], "frame_index": [0, 2], "progress": [0.0, 0.001], "points": [0, 1]}
+        {"episode_index": [0, 0], "frame_index": [0, 2], "progress": [0.0, 0.002], "points": [0, 2]}
     )
     df2, scale = progress_table.read(write(tmp_path, df, 1000))
     (c,) = progress_table.to_curves(df2, scale)
-    assert c.points.tolist() == [0, 1, 1] and c.scale == 1000
+    assert c.points.tolist() == [0, 1, 2] and c.scale == 1000
+
+
+def test_sparse_points_fall_back_to_floats_instead_of_rounding_into_steps():
+    # 500 -> 501 over 30 frames: rounding would make most 10-frame chunks flat and drop them.
+    df = pd.DataFrame(
+        {"episode_index": [0, 0], "frame_index": [0, 30], "progress": [0.5, 0.501], "points": [500, 501]}
+    )
+    curves = progress_table.to_curves(df, 1000)
+    assert curves[0].points is None
+    sel = select(curves, RuleConfig("zero", horizon=10))
+    assert sel.summary["retained_ratio"] == 1.0 and sel.summary["units"] == "float"
+
+
+def test_densify_exact_integer_interpolation():
+    assert densify(np.array([0, 3, 4]), np.array([0, 300, 1000]), 4, integer=True).tolist() == [
+        0,
+        100,
+        200,
+        300,
+        1000,
+    ]
+    assert densify(np.array([0, 3]), np.array([0, 1]), 3, integer=True) is None
+    assert densify(np.array([0]), np.array([7]), 0, integer=True).tolist() == [7]
 
 
 def test_points_without_scale_are_refused(tmp_path):
@@ -97,7 +121,7 @@ def test_cli_bad_rule_exits_with_named_error(tmp_path):
         cwd=tmp_path,
     )
     assert proc.returncode == 2
-    assert "rule='best' is unknown; choose one of: none, success_only, zero, stage" in proc.stderr
+    assert "rule='best' is unknown; choose one of: none, zero, stage" in proc.stderr
     assert "Traceback" not in proc.stderr
 
 
@@ -105,3 +129,32 @@ def test_cli_missing_file_is_a_clear_error(tmp_path, capsys):
     rc = main([f"progress={tmp_path}/nope.parquet", "horizon=2", f"out={tmp_path}/o.parquet"])
     assert rc == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "df, match",
+    [
+        (
+            pd.DataFrame({"episode_index": [0, 0], "frame_index": [0, 1], "progress": ["a", "b"]}),
+            "'progress' must be",
+        ),
+        (
+            pd.DataFrame({"episode_index": [0, 0], "frame_index": [0.0, 1.5], "progress": [0.0, 1.0]}),
+            "whole numbers",
+        ),
+        (
+            pd.DataFrame(
+                {
+                    "episode_index": [0, 0],
+                    "frame_index": [0, 1],
+                    "progress": [0.0, 1.0],
+                    "source": ["demo", "rollout"],
+                }
+            ),
+            "disagree on source",
+        ),
+    ],
+)
+def test_malformed_tables_are_named_errors(df, match):
+    with pytest.raises(CurveError, match=match):
+        progress_table.to_curves(df)
