@@ -185,11 +185,19 @@ def _markdown(s: dict[str, Any], out: Path) -> str:
         f"- Rollouts whose scorer failed (left out): {s['n_failed_episodes']}",
     ]
     if s.get("per_bin"):
-        lines += ["", "| bin | p range | candidates | kept | threshold Δ |", "|---|---|---|---|---|"]
+        lines += [
+            "",
+            "| bin | p range | candidates | kept | threshold Δ (min kept) | ties dropped |",
+            "|---|---|---|---|---|---|",
+        ]
+        last = len(s["per_bin"]) - 1
         for b in s["per_bin"]:
+            thr = b["threshold"]
+            thr = "–" if thr is None else (f"{thr}" if isinstance(thr, int) else f"{thr:.4g}")
+            close = "]" if b["bin"] == last else ")"
             lines.append(
-                f"| {b['bin']} | [{b['low']:.3f}, {b['high']:.3f}) | {b['candidates']} | {b['kept']} "
-                f"| {b['threshold']} |"
+                f"| {b['bin']} | [{b['low']:.3f}, {b['high']:.3f}{close} | {b['candidates']} | {b['kept']} "
+                f"| {thr} | {b['tied_dropped']} |"
             )
     for w in s["warnings"]:
         lines.append(f"- WARNING: {w}")
