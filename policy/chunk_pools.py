@@ -1,0 +1,62 @@
+"""Kept chunks grouped into sampling pools (demo, rollout), from a curation selection table.
+
+A chunk is identified by its start t (original frame index) in an episode; the training data for it is
+o_t, the instruction and a_{t:t+H-1}. Pools are ordered by (episode_index, frame_index) so that an
+index drawn by :class:`policy.sampler.StratifiedSampler` always names the same chunk.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import pandas as pd
+
+POOLS = ("demo", "rollout")
+_NEEDED = ("episode_index", "frame_index", "kept", "source")
+
+
+class PoolError(ValueError):
+    pass
+
+
+@dataclass(frozen=True)
+class ChunkRef:
+    """One kept chunk: global episode index, the dataset and its own episode index, and the start t."""
+
+    episode_index: int
+    dataset: str
+    dataset_episode_index: int
+    start: int
+
+
+@dataclass(frozen=True)
+class ChunkPools:
+    tables: dict[str, pd.DataFrame]
+
+    @classmethod
+    def from_selection(cls, selection: pd.DataFrame) -> ChunkPools:
+        """Build pools from ``curate/selection.parquet`` (only ``kept`` rows enter a pool)."""
+        missing = [c for c in _NEEDED if c not in selection.columns]
+        if missing:
+            raise PoolError(f"selection table lacks column(s) {missing}; it needs {list(_NEEDED)}")
+        bad = sorted(set(selection["source"]) - set(POOLS))
+        if bad:
+            raise PoolError(f"selection has unknown source(s) {bad}; expected {POOLS}")
+        kept = selection[selection["kept"].astype(bool)].copy()
+        if "dataset" not in kept.columns:
+            kept["dataset"] = ""
+            kept["dataset_episode_index"] = kept["episode_index"]
+        kept = kept.sort_values(["episode_index", "frame_index"], kind="stable")
+        return cls({p: kept[kept["source"] == p].reset_index(drop=True) for p in POOLS})
+
+    def sizes(self) -> dict[str, int]:
+        return {p: len(t) for p, t in self.tables.items()}
+
+    def chunk(self, pool: str, index: int) -> ChunkRef:
+        row = self.tables[pool].iloc[index]
+        return ChunkRef(
+            int(row["episode_index"]),
+            str(row["dataset"]),
+            int(row["dataset_episode_index"]),
+            int(row["frame_index"]),
+        )
