@@ -1,0 +1,104 @@
+"""Chunk samples for state-input policies, assembled from in-memory columns (no video decoding).
+
+For a kept chunk starting at t of an episode with frames 0..T:
+``observation.state`` (d_s,) and ``observation.environment_state`` (d_e,) at t, the instruction, and
+``action`` (H, d_a) = a_{t:t+H-1}, where steps past the episode's end repeat its last action and are
+flagged in ``action_is_pad`` (H,) (LeRobot's convention). ``observation.environment_state`` is the
+concatenation of ``env_state_keys`` (e.g. object and goal poses: ManiSkill-style state observations).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from policy.chunk_pools import ChunkRef
+
+STATE = "observation.state"
+ENV_STATE = "observation.environment_state"
+ACTION = "action"
+
+
+@dataclass(frozen=True)
+class Columns:
+    """One dataset's columns. ``starts[e]`` is episode e's first row; arrays are (N, d) float32."""
+
+    state: np.ndarray
+    env_state: np.ndarray
+    action: np.ndarray
+    starts: np.ndarray
+    lengths: np.ndarray
+    tasks: list[str]
+
+
+def load_columns(repo_id: str, root: Path, state_key: str, env_state_keys: list[str]) -> Columns:
+    """Read the needed columns of a LeRobotDataset into memory (through LeRobot's reader)."""
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    ds = LeRobotDataset(repo_id, root=root, video_backend="pyav")
+    missing = [k for k in (state_key, ACTION, *env_state_keys) if k not in ds.meta.features]
+    if missing:
+        raise KeyError(f"dataset {root}: feature(s) {missing} not found; has {sorted(ds.meta.features)}")
+    cols = ds.hf_dataset.with_format("numpy")
+
+    def stack(key: str) -> np.ndarray:
+        return np.asarray(cols[key], dtype=np.float32).reshape(len(cols), -1)
+
+    env = (
+        np.concatenate([stack(k) for k in env_state_keys], axis=1)
+        if env_state_keys
+        else np.zeros((len(cols), 0))
+    )
+    eps = ds.meta.episodes
+    tasks = [str((t or [""])[0]) for t in eps["tasks"]]
+    return Columns(
+        stack(state_key),
+        env.astype(np.float32),
+        stack(ACTION),
+        np.asarray(eps["dataset_from_index"], dtype=np.int64),
+        np.asarray(eps["length"], dtype=np.int64),
+        tasks,
+    )
+
+
+def chunk_sample(c: Columns, episode: int, start: int, horizon: int) -> dict:
+    """The training sample of one chunk (numpy arrays and the task string)."""
+    n = int(c.lengths[episode])
+    if not 0 <= start < n:
+        raise IndexError(f"chunk start {start} outside episode {episode} with {n} frames")
+    row0 = int(c.starts[episode])
+    steps = np.arange(start, start + horizon)
+    pad = steps > n - 1
+    rows = row0 + np.minimum(steps, n - 1)
+    return {
+        STATE: c.state[row0 + start],
+        ENV_STATE: c.env_state[row0 + start],
+        ACTION: c.action[rows],
+        "action_is_pad": pad,
+        "task": c.tasks[episode],
+    }
+
+
+class StateChunks:
+    """Samples of chunks across the configured datasets, keyed by dataset name."""
+
+    def __init__(self, columns: dict[str, Columns], horizon: int):
+        self.columns, self.horizon = columns, horizon
+
+    def sample(self, ref: ChunkRef) -> dict:
+        return chunk_sample(self.columns[ref.dataset], ref.dataset_episode_index, ref.start, self.horizon)
+
+    def stats(self) -> dict[str, dict[str, np.ndarray]]:
+        """Normalisation statistics (mean, std, min, max) over every frame of every dataset."""
+        out = {}
+        for key, attr in ((STATE, "state"), (ENV_STATE, "env_state"), (ACTION, "action")):
+            x = np.concatenate([getattr(c, attr) for c in self.columns.values()], axis=0).astype(np.float64)
+            out[key] = {
+                "mean": x.mean(0).astype(np.float32),
+                "std": np.maximum(x.std(0), 1e-6).astype(np.float32),
+                "min": x.min(0).astype(np.float32),
+                "max": x.max(0).astype(np.float32),
+            }
+        return out

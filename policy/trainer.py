@@ -1,0 +1,155 @@
+"""The training loop: a fixed number of gradient steps over stratified draws of kept chunks.
+
+Checkpoints every ``save_every`` steps (and at the end) in LeRobot's layout, so LeRobot tools load them:
+``checkpoints/<step:06d>/pretrained_model/`` (config, weights, processors) and ``training_state/``
+(optimizer, scheduler, RNG, step) plus our ``sampler.json``; ``checkpoints/last`` names the newest.
+A rerun resumes from ``last`` with the same sample stream. Loss goes to TensorBoard under ``tb/``.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ars import atomic
+from policy.chunk_pools import ChunkPools
+from policy.sampler import StratifiedSampler
+from policy.state_chunks import StateChunks
+
+
+@dataclass(frozen=True)
+class TrainSettings:
+    steps: int = 200
+    batch_size: int = 16
+    save_every: int = 100
+    seed: int = 0
+    ratio: dict | None = None  # pool -> weight; None: demo 1, rollout 1 (only non-empty pools)
+    grad_clip: float = 10.0
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        for key in ("steps", "batch_size", "save_every"):
+            if getattr(self, key) < 1:
+                raise ValueError(f"train.{key} must be >= 1, got {getattr(self, key)}")
+
+
+def collate(samples: list[dict]) -> dict:
+    import torch
+
+    out: dict[str, Any] = {"task": [s["task"] for s in samples]}
+    for key in samples[0]:
+        if key != "task":
+            out[key] = torch.as_tensor(np.stack([s[key] for s in samples]))
+    return out
+
+
+def _ckpt_name(step: int) -> str:
+    return f"{step:06d}"
+
+
+def save(
+    out: Path, step: int, built: Any, optimizer: Any, scheduler: Any, sampler: StratifiedSampler
+) -> Path:
+    from lerobot.common.train_utils import save_training_state
+
+    d = out / "checkpoints" / _ckpt_name(step)
+    tmp = d.with_name(d.name + ".partial")
+    pm = tmp / "pretrained_model"
+    built.policy.save_pretrained(pm)
+    built.preprocessor.save_pretrained(pm)
+    built.postprocessor.save_pretrained(pm)
+    save_training_state(tmp, step, optimizer, scheduler)
+    atomic.write_json(tmp / "training_state" / "sampler.json", sampler.state_dict())
+    if d.exists():
+        import shutil
+
+        shutil.rmtree(d)
+    tmp.rename(d)  # a checkpoint appears whole or not at all
+    atomic.write_text(out / "checkpoints" / "last", _ckpt_name(step) + "\n")
+    return d
+
+
+def latest(out: Path) -> Path | None:
+    marker = out / "checkpoints" / "last"
+    if not marker.is_file():
+        return None
+    d = out / "checkpoints" / marker.read_text().strip()
+    return d if d.is_dir() else None
+
+
+def train(out: Path, built: Any, pools: ChunkPools, chunks: StateChunks, s: TrainSettings) -> dict[str, Any]:
+    """Train (or resume) and return the training summary."""
+    import torch
+    from lerobot.common.train_utils import load_training_state
+    from torch.utils.tensorboard import SummaryWriter
+    from tqdm.auto import tqdm
+
+    torch.manual_seed(s.seed)
+    out = Path(out)
+    sizes = pools.sizes()
+    ratio = s.ratio or {p: 1.0 for p, n in sizes.items() if n > 0}
+    sampler = StratifiedSampler(sizes, ratio, seed=s.seed)
+    policy = built.policy
+    cfg = policy.config
+    optimizer = cfg.get_optimizer_preset().build(policy.get_optim_params())
+    sched_cfg = cfg.get_scheduler_preset()
+    scheduler = sched_cfg.build(optimizer, s.steps) if sched_cfg is not None else None
+
+    step, resumed_from = 0, None
+    last = latest(out)
+    if last is not None:
+        from safetensors.torch import load_file
+
+        policy.load_state_dict(load_file(last / "pretrained_model" / "model.safetensors"))
+        step, optimizer, scheduler = load_training_state(last, optimizer, scheduler)
+        sampler.load_state_dict(json.loads((last / "training_state" / "sampler.json").read_text()))
+        resumed_from = str(last)
+    drawn = dict.fromkeys(sizes, 0)
+    history_path = out / "loss.jsonl"
+    history = [json.loads(x) for x in history_path.read_text().splitlines()] if history_path.is_file() else []
+    history = [h for h in history if h["step"] <= step]
+    writer = SummaryWriter(str(out / "tb"))
+    policy.train()
+    t0 = time.perf_counter()
+    bar = tqdm(total=s.steps, initial=step, desc="training", unit="step", disable=not s.progress)
+    loss_value = float("nan")
+    stream = iter(sampler)
+    while step < s.steps:
+        picks = [next(stream) for _ in range(s.batch_size)]
+        for p, _ in picks:
+            drawn[p] += 1
+        batch = built.preprocessor(collate([chunks.sample(pools.chunk(p, i)) for p, i in picks]))
+        loss, _ = policy.forward(batch)
+        optimizer.zero_grad()
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(policy.parameters(), s.grad_clip)
+        optimizer.step()
+        if scheduler is not None:
+            scheduler.step()
+        step += 1
+        loss_value = float(loss.detach())
+        history.append({"step": step, "loss": loss_value})
+        writer.add_scalar("train/loss", loss_value, step)
+        bar.update(1)
+        bar.set_postfix(loss=f"{loss_value:.3f}")
+        if step % s.save_every == 0 or step == s.steps:
+            atomic.write_text(history_path, "".join(json.dumps(h) + "\n" for h in history))
+            save(out, step, built, optimizer, scheduler, sampler)
+    bar.close()
+    writer.close()
+    return {
+        "steps": step,
+        "batch_size": s.batch_size,
+        "pool_sizes": sizes,
+        "ratio": ratio,
+        "samples_drawn_this_run": drawn,
+        "resumed_from": resumed_from,
+        "wall_time_s": round(time.perf_counter() - t0, 2),
+        "final_loss": history[-1]["loss"] if history else None,
+        "checkpoints": sorted(p.name for p in (out / "checkpoints").iterdir() if p.is_dir()),
+    }
