@@ -26,6 +26,14 @@ def _stage(name: str):
         from ars import stage_curate
 
         return stage_curate.run
+    if name == "train":
+        from policy import stage_train
+
+        return stage_train.run
+    if name == "evaluate":
+        from sim_eval import stage_evaluate
+
+        return stage_evaluate.run
     raise ConfigError(f"stage {name!r} is not available")
 
 
@@ -35,6 +43,9 @@ def main(cfg: DictConfig) -> None:
     from ars.curve import CurveError
     from ars.scorers import UnknownScorer
     from ars.trajectory import TrajectoryError
+    from policy.build import PolicyConfigError
+    from policy.chunk_pools import PoolError
+    from policy.sampler import SamplerError
 
     try:
         validate(cfg)
@@ -47,7 +58,17 @@ def main(cfg: DictConfig) -> None:
         from ars import run_report
 
         js, md = run_report.write(run_dir, resolved, results)
-    except (ConfigError, TrajectoryError, RuleError, CurveError, UnknownScorer, FileNotFoundError) as e:
+    except (
+        ConfigError,
+        TrajectoryError,
+        RuleError,
+        CurveError,
+        UnknownScorer,
+        FileNotFoundError,
+        PolicyConfigError,
+        PoolError,
+        SamplerError,
+    ) as e:
         print(f"error: {e}", file=sys.stderr)
         sys.exit(2)
     except KeyboardInterrupt:
@@ -63,6 +84,13 @@ def main(cfg: DictConfig) -> None:
         print(f"curation: retained_ratio={ratio} -> {run_dir / 'curate' / 'selection.parquet'}")
         if r.get("plot"):
             print(f"plot:   {r['plot']}")
+    if "train" in results:
+        r = results["train"]
+        ckpts = run_dir / "train" / "checkpoints"
+        print(f"train: {r['steps']} steps, final loss {r['final_loss']:.4f} -> {ckpts}")
+    if "evaluate" in results and results["evaluate"]["best"]:
+        b = results["evaluate"]["best"]
+        print(f"evaluate: best checkpoint step {b['step']}, success rate {b['success_rate']:.2f}")
 
 
 if __name__ == "__main__":

@@ -16,7 +16,7 @@ from omegaconf import MISSING, OmegaConf
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 STAGES = ("curate", "train", "evaluate")
-AVAILABLE_STAGES = ("curate",)  # train and evaluate arrive with the policy and evaluation modules
+AVAILABLE_STAGES = STAGES
 _NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
 
 
@@ -88,6 +88,38 @@ class CurationCfg:
 
 
 @dataclass
+class PolicyCfg:
+    name: str = "act_small"
+    params: dict[str, Any] = field(default_factory=dict)
+    state_key: str = "observation.state"
+    env_state_keys: list[str] = field(default_factory=list)  # concatenated into observation.environment_state
+
+
+@dataclass
+class TrainCfg:
+    steps: int = 300  # gradient steps (not epochs)
+    batch_size: int = 32
+    save_every: int = 100
+    ratio: dict[str, float] | None = None  # pool -> weight; null: 1:1 over the non-empty pools
+    grad_clip: float = 10.0
+
+
+@dataclass
+class CurateRef:
+    from_run: str | None = None  # reuse <run>/curate of an earlier run instead of this run's
+
+
+@dataclass
+class EvalCfg:
+    n_episodes: int = 10
+    seed: int = 1000  # evaluation seeds are disjoint from the data-generation seeds
+    max_steps: int = 120  # control steps per episode (10 Hz)
+    n_videos: int = 2  # episodes per checkpoint saved as video
+    checkpoints: str = "all"  # all | last
+    from_run: str | None = None  # stages=[evaluate]: evaluate <from_run>/train/checkpoints
+
+
+@dataclass
 class Config:
     stages: list[str] = field(default_factory=lambda: ["curate"])
     seed: int = 0
@@ -96,6 +128,10 @@ class Config:
     paths: PathsCfg = field(default_factory=PathsCfg)
     dataset: DatasetCfg = field(default_factory=DatasetCfg)
     curation: CurationCfg = field(default_factory=CurationCfg)
+    policy: PolicyCfg = field(default_factory=PolicyCfg)
+    train: TrainCfg = field(default_factory=TrainCfg)
+    curate: CurateRef = field(default_factory=CurateRef)
+    eval: EvalCfg = field(default_factory=EvalCfg)
 
 
 def register() -> None:
@@ -180,3 +216,27 @@ def validate(cfg: Any) -> None:
         raise ConfigError(f"curation: {e}") from None
     if c.plot_episodes < 0:
         raise ConfigError(f"curation.plot_episodes must be >= 0, got {c.plot_episodes}")
+    if "train" in stages:
+        from policy.build import POLICIES
+
+        _choice("policy.name", cfg.policy.name, tuple(sorted(POLICIES)))
+        t = cfg.train
+        for key in ("steps", "batch_size", "save_every"):
+            if t[key] < 1:
+                raise ConfigError(f"train.{key} must be >= 1, got {t[key]}")
+        for pool, w in (t.ratio or {}).items():
+            _choice("train.ratio key", pool, ("demo", "rollout"))
+            if w < 0:
+                raise ConfigError(f"train.ratio.{pool} must be >= 0, got {w}")
+        if "curate" not in stages and not cfg.curate.from_run:
+            raise ConfigError("stages without curate need curate.from_run=PATH (an earlier run directory)")
+    if "evaluate" in stages:
+        e = cfg.eval
+        _choice("eval.checkpoints", e.checkpoints, ("all", "last"))
+        for key in ("n_episodes", "max_steps"):
+            if e[key] < 1:
+                raise ConfigError(f"eval.{key} must be >= 1, got {e[key]}")
+        if e.n_videos < 0:
+            raise ConfigError(f"eval.n_videos must be >= 0, got {e.n_videos}")
+        if "train" not in stages and not e.from_run:
+            raise ConfigError("stages without train need eval.from_run=PATH (a run directory with train/)")

@@ -5,12 +5,22 @@ defaults:
   - _self_
   - dataset: maniskill_demo
   - curation: privileged
+  - policy: act_small
   - experiment: null   # experiment=<name>: an overlay reproducing a setting of the paper
 
 stages: [curate]          # curate | train | evaluate, run in this order
 seed: 0
 progress_bars: true
 run_dir: ${hydra:run.dir}
+
+train:
+  steps: 300          # gradient steps at global batch size; a real run needs far more (see README)
+  batch_size: 32
+  save_every: 100
+  ratio: null         # e.g. {demo: 1, rollout: 1} (real-robot 1:1) or {rollout: 1} (simulation protocol)
+
+curate:
+  from_run: null      # stages=[train]: reuse <from_run>/curate
 
 paths:
   data_dir: ${oc.env:ARS_DATA_DIR,${ars_root:}/data}

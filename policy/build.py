@@ -41,7 +41,10 @@ def register(name: str) -> Callable:
 def build_policy(name: str, horizon: int, dims: dict[str, int], stats: dict, params: dict) -> Built:
     if name not in POLICIES:
         raise PolicyConfigError(f"unknown policy {name!r}; known policies: {', '.join(sorted(POLICIES))}")
-    return POLICIES[name](horizon=horizon, dims=dims, stats=stats, **params)
+    try:
+        return POLICIES[name](horizon=horizon, dims=dims, stats=stats, **params)
+    except TypeError as e:
+        raise PolicyConfigError(f"policy.params for {name!r}: {e}") from None
 
 
 @register("act_small")

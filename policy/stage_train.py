@@ -1,0 +1,98 @@
+"""The train stage: kept chunks of ``curate/selection.parquet`` -> pools -> stratified BC training.
+
+Writes under ``<run_dir>/train/``: ``checkpoints/<step>/`` (LeRobot format), ``loss.jsonl``, ``tb/``,
+``loss.png`` and ``summary.json`` (steps, samples drawn per pool, wall time, final loss).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+from omegaconf import OmegaConf
+
+from ars import atomic
+from policy.build import build_policy
+from policy.chunk_pools import ChunkPools
+from policy.state_chunks import ENV_STATE, STATE, StateChunks, load_columns
+from policy.trainer import TrainSettings, train
+
+
+def selection_path(cfg: Any, run_dir: Path) -> Path:
+    src = Path(cfg.curate.from_run) if cfg.curate.from_run else Path(run_dir)
+    path = src / "curate" / "selection.parquet"
+    if not path.is_file():
+        raise FileNotFoundError(
+            f"no curation selection at {path}; run the curate stage first or set curate.from_run=<run dir>"
+        )
+    return path
+
+
+def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
+    out = Path(run_dir) / "train"
+    selection = pd.read_parquet(selection_path(cfg, run_dir))
+    pools = ChunkPools.from_selection(selection)
+    p = cfg.policy
+    env_keys = list(p.env_state_keys)
+    columns = {
+        d.name: load_columns(d.repo_id, Path(d.root), p.state_key, env_keys) for d in cfg.dataset.datasets
+    }
+    chunks = StateChunks(columns, cfg.curation.horizon)
+    any_cols = next(iter(columns.values()))
+    dims = {
+        STATE: any_cols.state.shape[1],
+        ENV_STATE: any_cols.env_state.shape[1],
+        "action": any_cols.action.shape[1],
+    }
+    built = build_policy(p.name, cfg.curation.horizon, dims, chunks.stats(), OmegaConf.to_container(p.params))
+    t = cfg.train
+    ratio = OmegaConf.to_container(t.ratio) if t.ratio is not None else None
+    settings = TrainSettings(
+        t.steps, t.batch_size, t.save_every, cfg.seed, ratio, t.grad_clip, cfg.progress_bars
+    )
+    summary = train(out, built, pools, chunks, settings)
+    summary["policy"] = p.name
+    summary["horizon"] = cfg.curation.horizon
+    summary["plot"] = _loss_plot(out)
+    atomic.write_json(out / "summary.json", summary)
+    return {**summary, "markdown": _markdown(summary, out)}
+
+
+def _loss_plot(out: Path) -> str | None:
+    import json
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    path = out / "loss.jsonl"
+    if not path.is_file():
+        return None
+    h = [json.loads(x) for x in path.read_text().splitlines()]
+    fig, ax = plt.subplots(figsize=(5, 3))
+    ax.plot([x["step"] for x in h], [x["loss"] for x in h], lw=1)
+    ax.set_xlabel("step")
+    ax.set_ylabel("training loss")
+    ax.set_yscale("log")
+    ax.set_title("training loss", fontsize=10)
+    fig.tight_layout()
+    atomic.write_bytes_with(out / "loss.png", lambda p: fig.savefig(p, dpi=110, format="png"))
+    plt.close(fig)
+    return str(out / "loss.png")
+
+
+def _markdown(s: dict[str, Any], out: Path) -> str:
+    lines = [
+        f"Policy `{s['policy']}`, chunk size H={s['horizon']}: {s['steps']} steps at batch "
+        f"{s['batch_size']}, final loss {s['final_loss']:.4f}, {s['wall_time_s']} s this run"
+        + (f" (resumed from `{s['resumed_from']}`)" if s["resumed_from"] else "")
+        + ".",
+        f"- Pools (kept chunks): {s['pool_sizes']}; sampling ratio {s['ratio']}; drawn this run "
+        f"{s['samples_drawn_this_run']}",
+        f"- Checkpoints (LeRobot format): {', '.join(s['checkpoints'])} under `{out / 'checkpoints'}`",
+    ]
+    if s.get("plot"):
+        lines += ["", f"![training loss]({Path(s['plot']).relative_to(out.parent)})"]
+    return "\n".join(lines)
