@@ -1,0 +1,74 @@
+"""The whole chain, curate -> train -> evaluate, through ``python train.py`` on tiny fixture data, with the
+evaluation in the real ManiSkill scene; then evaluate alone resumes from the finished results."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from ars.config import REPO_ROOT
+
+pytestmark = [pytest.mark.sim, pytest.mark.slow]
+
+
+def _train(tiny_data, tmp_path, run, *extra):
+    datasets = (
+        f"dataset.datasets=[{{name: demos, repo_id: test/demos, root: '{tiny_data['demos']}', source: demo}},"
+        f"{{name: rollouts, repo_id: test/rollouts, root: '{tiny_data['rollouts']}', source: rollout}}]"
+    )
+    args = [
+        sys.executable,
+        str(REPO_ROOT / "train.py"),
+        "dataset=lerobot",
+        datasets,
+        "dataset.build.image_size=64",
+        f"paths.data_dir={tmp_path / 'data'}",
+        f"hydra.run.dir={tmp_path / run}",
+        "curation.horizon=5",
+        "progress_bars=false",
+        "train.steps=2",
+        "train.save_every=1",
+        "train.batch_size=4",
+        "policy.params.dim_model=32",
+        "policy.params.dim_feedforward=64",
+        "eval.n_episodes=2",
+        "eval.max_steps=4",
+        "eval.n_videos=1",
+        *extra,
+    ]
+    return subprocess.run(args, capture_output=True, text=True, cwd=tmp_path)
+
+
+def test_curate_train_evaluate_then_evaluate_alone_resumes(renderer, tiny_data, tmp_path):
+    proc = _train(tiny_data, tmp_path, "run", "stages=[curate,train,evaluate]")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    run = tmp_path / "run"
+    report = json.loads((run / "report.json").read_text())
+    assert list(report["stages"]) == ["curate", "train", "evaluate"]
+    ev = report["stages"]["evaluate"]
+    assert [c["step"] for c in ev["checkpoints"]] == [1, 2]
+    assert all(c["episodes"] == 2 for c in ev["checkpoints"]) and ev["best"]["step"] in (1, 2)
+    assert len(ev["videos"]) == 2 and all(
+        (run / "evaluate" / "videos" / v.split("/")[-1]).stat().st_size > 0 for v in ev["videos"]
+    )
+    md = (run / "report.md").read_text()
+    assert "## train" in md and "training loss" in md and "Best checkpoint" in md
+    assert (run / "train" / "checkpoints" / "000002" / "pretrained_model" / "model.safetensors").is_file()
+    assert "evaluate: best checkpoint step" in proc.stdout
+
+    result = run / "evaluate" / "results" / "000001.json"
+    before = result.stat().st_mtime_ns
+    again = _train(tiny_data, tmp_path, "run", "stages=[evaluate]", f"eval.from_run={run}")
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert result.stat().st_mtime_ns == before  # finished checkpoints are not evaluated twice
+    merged = json.loads((run / "report.json").read_text())["stages"]
+    assert list(merged) == ["curate", "train", "evaluate"] and merged["evaluate"]["best"] == ev["best"]
+
+
+def test_train_alone_needs_an_earlier_curation(tiny_data, tmp_path):
+    proc = _train(tiny_data, tmp_path, "run", "stages=[train]")
+    assert proc.returncode == 2
+    assert "curate.from_run" in proc.stderr
