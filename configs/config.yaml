@@ -11,7 +11,7 @@ defaults:
 stages: [curate]          # curate | train | evaluate, run in this order
 seed: 0
 progress_bars: true
-run_dir: ${hydra:run.dir}
+run_dir: ${hydra:runtime.output_dir}   # hydra.run.dir, or the job folder of a multirun
 
 train:
   steps: 300          # gradient steps at global batch size; a real run needs far more (see README)

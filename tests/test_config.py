@@ -125,3 +125,13 @@ def test_unknown_experiment_lists_the_choices():
     proc = _train("experiment=nope")
     assert proc.returncode != 0
     assert "Could not find 'experiment/nope'" in proc.stderr and "stage_bins_realrobot" in proc.stderr
+
+
+@pytest.mark.parametrize("launcher", ["local", "slurm"])
+def test_launcher_configs_compose(launcher):
+    with initialize_config_dir(config_dir=str(CONFIGS), version_base="1.3"):
+        cfg = compose(
+            config_name="config", overrides=[f"hydra/launcher={launcher}"], return_hydra_config=True
+        )
+    target = cfg.hydra.launcher._target_
+    assert ("Joblib" in target) if launcher == "local" else ("Slurm" in target)
