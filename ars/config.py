@@ -100,7 +100,9 @@ class TrainCfg:
     steps: int = 300  # gradient steps (not epochs)
     batch_size: int = 32
     save_every: int = 100
-    ratio: dict[str, float] | None = None  # pool -> weight; null: 1:1 over the non-empty pools
+    # Sampling weight per pool: demo:rollout 1:1 is the real-robot protocol; set demo to 0 for the
+    # simulation protocol (rollouts only). A pool with a non-zero weight must have kept chunks.
+    ratio: dict[str, float] = field(default_factory=lambda: {"demo": 1.0, "rollout": 1.0})
     grad_clip: float = 10.0
 
 

@@ -8,19 +8,27 @@ defaults:
   - policy: act_small
   - experiment: null   # experiment=<name>: an overlay reproducing a setting of the paper
 
-stages: [curate]          # curate | train | evaluate, run in this order
+stages: [curate, train, evaluate]   # any of them, run in this order
 seed: 0
 progress_bars: true
 run_dir: ${hydra:runtime.output_dir}   # hydra.run.dir, or the job folder of a multirun
 
 train:
-  steps: 300          # gradient steps at global batch size; a real run needs far more (see README)
+  steps: 3000         # gradient steps at global batch size: a CPU-sized budget (see README)
   batch_size: 32
-  save_every: 100
-  ratio: null         # e.g. {demo: 1, rollout: 1} (real-robot 1:1) or {rollout: 1} (simulation protocol)
+  save_every: 1000
+  ratio: {demo: 1.0, rollout: 1.0}   # demo:rollout draws; {demo: 0, rollout: 1} = rollouts only
 
 curate:
   from_run: null      # stages=[train]: reuse <from_run>/curate
+
+eval:
+  n_episodes: 10      # per checkpoint, seeded initial states disjoint from the training data
+  seed: 1000
+  max_steps: 120      # control steps (12 s at 10 Hz; expert demos take about 4 s)
+  n_videos: 1
+  checkpoints: all    # all | last
+  from_run: null      # stages=[evaluate]: evaluate <from_run>/train/checkpoints
 
 paths:
   data_dir: ${oc.env:ARS_DATA_DIR,${ars_root:}/data}

@@ -1,1 +1,1 @@
-"""Policy learning on curated chunks: stratified demo/rollout sampling (training loop to come)."""
+"""Policy learning on curated chunks: pools, stratified sampler, LeRobot policies, training loop."""

@@ -47,7 +47,7 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     }
     built = build_policy(p.name, cfg.curation.horizon, dims, chunks.stats(), OmegaConf.to_container(p.params))
     t = cfg.train
-    ratio = OmegaConf.to_container(t.ratio) if t.ratio is not None else None
+    ratio = {k: float(v) for k, v in t.ratio.items()}
     settings = TrainSettings(
         t.steps, t.batch_size, t.save_every, cfg.seed, ratio, t.grad_clip, cfg.progress_bars
     )

@@ -50,7 +50,8 @@ def test_default_is_the_embedded_maniskill_data_with_privileged_zero_threshold()
     cfg = _compose([])
     assert cfg.dataset.name == "maniskill_demo" and cfg.dataset.build.kind == "maniskill_demo"
     assert cfg.curation.scorer.name == "privileged" and cfg.curation.rule == "zero"
-    assert list(cfg.stages) == ["curate"]
+    assert list(cfg.stages) == ["curate", "train", "evaluate"]
+    assert cfg.policy.name == "act_small" and cfg.train.steps >= 1
 
 
 def test_preset_keys_are_overridable():
@@ -79,7 +80,12 @@ def test_lerobot_dataset_config_needs_a_root():
             r"curation.scorer.name='gpt' is not valid; choose one of: none, privileged",
         ),
         (["stages=[curate,plot]"], r"stages='plot' is not valid; choose one of: curate, train, evaluate"),
-        (["stages=[curate,train]"], "'train' is not available in this version yet"),
+        (["stages=[train]"], "stages without curate need curate.from_run"),
+        (["stages=[evaluate]"], "stages without train need eval.from_run"),
+        (["policy.name=pi7"], r"policy.name='pi7' is not valid; choose one of: act_small"),
+        (["train.steps=0"], "train.steps must be >= 1"),
+        (["train.ratio.demo=-1"], "train.ratio.demo must be >= 0"),
+        (["eval.checkpoints=best"], "eval.checkpoints='best'"),
         (["dataset.outcome.kind=label"], "dataset.outcome.kind='label'"),
         (["dataset.datasets.0.source=demos"], r"dataset.datasets\[0\].source='demos'"),
         (["dataset.datasets.0.name=a/b"], r"dataset.datasets\[0\].name='a/b'"),

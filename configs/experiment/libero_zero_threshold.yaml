@@ -4,3 +4,5 @@ curation:
   rule: zero
   horizon: 10
   score_demos: false
+train:
+  ratio: {demo: 0.0, rollout: 1.0}   # rollouts only
