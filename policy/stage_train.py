@@ -14,7 +14,7 @@ from omegaconf import OmegaConf
 
 from ars import atomic
 from policy.build import build_policy
-from policy.chunk_pools import ChunkPools
+from policy.chunk_pools import ChunkPools, PoolError
 from policy.state_chunks import ENV_STATE, STATE, StateChunks, load_columns
 from policy.trainer import TrainSettings, train
 
@@ -48,6 +48,12 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     built = build_policy(p.name, cfg.curation.horizon, dims, chunks.stats(), OmegaConf.to_container(p.params))
     t = cfg.train
     ratio = {k: float(v) for k, v in t.ratio.items()}
+    for pool, w in ratio.items():
+        if w > 0 and pools.sizes().get(pool, 0) == 0:
+            raise PoolError(
+                f"train.ratio.{pool}={w:g} but the curation kept no {pool} chunks (no {pool} dataset, or the "
+                f"rule dropped them all); set train.ratio.{pool}=0 to train on the other pool only"
+            )
     settings = TrainSettings(
         t.steps, t.batch_size, t.save_every, cfg.seed, ratio, t.grad_clip, cfg.progress_bars
     )

@@ -35,6 +35,7 @@ def test_export_of_a_curate_run_reads_in_lerobot(tiny_data, tmp_path):
         [
             sys.executable,
             str(REPO_ROOT / "train.py"),
+            "stages=[curate]",
             "dataset=lerobot",
             f"dataset.datasets.0.root={tiny_data['rollouts']}",
             "dataset.datasets.0.repo_id=test/rollouts",

@@ -72,3 +72,16 @@ def test_train_alone_needs_an_earlier_curation(tiny_data, tmp_path):
     proc = _train(tiny_data, tmp_path, "run", "stages=[train]")
     assert proc.returncode == 2
     assert "curate.from_run" in proc.stderr
+
+
+def test_default_ratio_without_demos_names_the_key(tiny_data, tmp_path):
+    proc = _train(
+        tiny_data,
+        tmp_path,
+        "run",
+        "stages=[curate,train]",
+        f"dataset.datasets=[{{name: rollouts, repo_id: test/rollouts, root: '{tiny_data['rollouts']}'}}]",
+    )
+    assert proc.returncode == 2
+    assert "train.ratio.demo=1 but the curation kept no demo chunks" in proc.stderr
+    assert "train.ratio.demo=0" in proc.stderr
