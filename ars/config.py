@@ -90,6 +90,7 @@ class CurationCfg:
 @dataclass
 class PolicyCfg:
     name: str = "act_small"
+    inputs: str = "state"  # state (robot + environment state) | image (scorer camera + robot state)
     params: dict[str, Any] = field(default_factory=dict)
     state_key: str = "observation.state"
     env_state_keys: list[str] = field(default_factory=list)  # concatenated into observation.environment_state
@@ -222,6 +223,7 @@ def validate(cfg: Any) -> None:
         from policy.build import POLICIES
 
         _choice("policy.name", cfg.policy.name, tuple(sorted(POLICIES)))
+        _choice("policy.inputs", cfg.policy.inputs, ("state", "image"))
         t = cfg.train
         for key in ("steps", "batch_size", "save_every"):
             if t[key] < 1:

@@ -1,5 +1,9 @@
 """Building LeRobot policies from the ``policy`` config group (registry: fails with the known names).
 
+``pi05``: LeRobot's π0.5 on the scorer camera and robot state, from a local pretrained folder or a warm HF
+cache (``lerobot/pi05_base``, ``lerobot/pi05_libero_base``), chunk size = H, bf16 and gradient
+checkpointing as options; ``pretrained: null`` starts from random weights. The GPU path.
+
 ``act_small``: LeRobot's ACT at reduced width, no pretrained backbone, on robot state plus environment
 state (object and goal poses), trained from scratch on a CPU. Chunk size = the curation horizon H and
 actions executed per inference (``n_action_steps``) <= H.
@@ -9,6 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -105,4 +110,82 @@ def act_small(
     policy = ACTPolicy(cfg)
     torch_stats = {k: {s: torch.as_tensor(np.asarray(v)) for s, v in d.items()} for k, d in stats.items()}
     pre, post = make_act_pre_post_processors(cfg, dataset_stats=torch_stats)
+    return Built(policy, pre, post)
+
+
+def resolve_pretrained(pretrained: str) -> Path:
+    """A local folder, or a repo id found in the local HF cache; never downloads."""
+    p = Path(pretrained).expanduser()
+    if p.is_dir():
+        if not (p / "config.json").is_file():
+            raise PolicyConfigError(f"policy.params.pretrained={pretrained}: no config.json in that folder")
+        return p
+    from huggingface_hub import constants, snapshot_download
+    from huggingface_hub.errors import LocalEntryNotFoundError
+
+    try:
+        return Path(snapshot_download(pretrained, local_files_only=True))
+    except (LocalEntryNotFoundError, ValueError, OSError):
+        raise PolicyConfigError(
+            f"pi05 weights not found: {pretrained!r} is not a local folder and is not in the HF cache "
+            f"({constants.HF_HUB_CACHE}). On a machine with hub access run "
+            f"`huggingface-cli download {pretrained}` (or copy its pretrained_model folder here) and set "
+            "policy.params.pretrained=/path/to/pretrained_model"
+        ) from None
+
+
+@register("pi05")
+def pi05(
+    horizon: int,
+    dims: dict,
+    stats: dict,
+    camera: str = "observation.images.main",
+    pretrained: str | None = "lerobot/pi05_base",
+    n_action_steps: int | None = None,
+    dtype: str = "bfloat16",
+    gradient_checkpointing: bool = True,
+    empty_cameras: int = 0,
+    freeze_vision_encoder: bool = False,
+    train_expert_only: bool = False,
+    device: str | None = None,
+    **overrides,
+) -> Built:
+    import torch
+    from lerobot.configs.types import FeatureType, PolicyFeature
+    from lerobot.policies.pi05.configuration_pi05 import PI05Config
+    from lerobot.policies.pi05.modeling_pi05 import PI05Policy
+    from lerobot.policies.pi05.processor_pi05 import make_pi05_pre_post_processors
+
+    n_action_steps = horizon if n_action_steps is None else int(n_action_steps)
+    if not 1 <= n_action_steps <= horizon:
+        raise PolicyConfigError(
+            f"policy.params.n_action_steps must lie in [1, H={horizon}], got {n_action_steps}"
+        )
+    settings = dict(
+        input_features={
+            camera: PolicyFeature(FeatureType.VISUAL, tuple(dims[camera])),
+            "observation.state": PolicyFeature(FeatureType.STATE, tuple(dims["observation.state"])),
+        },
+        output_features={"action": PolicyFeature(FeatureType.ACTION, tuple(dims["action"]))},
+        chunk_size=horizon,
+        n_action_steps=n_action_steps,
+        dtype=dtype,
+        gradient_checkpointing=gradient_checkpointing,
+        empty_cameras=empty_cameras,
+        freeze_vision_encoder=freeze_vision_encoder,
+        train_expert_only=train_expert_only,
+        device=device or ("cuda" if torch.cuda.is_available() else "cpu"),
+        **overrides,
+    )
+    if pretrained:
+        path = resolve_pretrained(pretrained)
+        cfg = PI05Config.from_pretrained(path)
+        for k, v in settings.items():
+            setattr(cfg, k, v)
+        policy = PI05Policy.from_pretrained(path, config=cfg)
+    else:
+        cfg = PI05Config(**settings)
+        policy = PI05Policy(cfg)
+    torch_stats = {k: {s: torch.as_tensor(np.asarray(v)) for s, v in d.items()} for k, d in stats.items()}
+    pre, post = make_pi05_pre_post_processors(policy.config, dataset_stats=torch_stats)
     return Built(policy, pre, post)

@@ -29,23 +29,34 @@ def selection_path(cfg: Any, run_dir: Path) -> Path:
     return path
 
 
+def _chunks(cfg: Any) -> tuple[Any, dict]:
+    """The chunk sampler for the policy's inputs and the input/output dimensions."""
+    p, h = cfg.policy, cfg.curation.horizon
+    if p.inputs == "image":
+        from policy.image_chunks import ImageChunks
+
+        specs = [(d.name, d.repo_id, Path(d.root)) for d in cfg.dataset.datasets]
+        chunks = ImageChunks(specs, h, cfg.dataset.camera, p.state_key)
+        return chunks, chunks.dims()
+    columns = {
+        d.name: load_columns(d.repo_id, Path(d.root), p.state_key, list(p.env_state_keys))
+        for d in cfg.dataset.datasets
+    }
+    c = next(iter(columns.values()))
+    dims = {STATE: c.state.shape[1], ENV_STATE: c.env_state.shape[1], "action": c.action.shape[1]}
+    return StateChunks(columns, h), dims
+
+
 def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     out = Path(run_dir) / "train"
     selection = pd.read_parquet(selection_path(cfg, run_dir))
     pools = ChunkPools.from_selection(selection)
     p = cfg.policy
-    env_keys = list(p.env_state_keys)
-    columns = {
-        d.name: load_columns(d.repo_id, Path(d.root), p.state_key, env_keys) for d in cfg.dataset.datasets
-    }
-    chunks = StateChunks(columns, cfg.curation.horizon)
-    any_cols = next(iter(columns.values()))
-    dims = {
-        STATE: any_cols.state.shape[1],
-        ENV_STATE: any_cols.env_state.shape[1],
-        "action": any_cols.action.shape[1],
-    }
-    built = build_policy(p.name, cfg.curation.horizon, dims, chunks.stats(), OmegaConf.to_container(p.params))
+    params = OmegaConf.to_container(p.params)
+    chunks, dims = _chunks(cfg)
+    if p.inputs == "image":
+        params = {"camera": cfg.dataset.camera, **params}
+    built = build_policy(p.name, cfg.curation.horizon, dims, chunks.stats(), params)
     t = cfg.train
     ratio = {k: float(v) for k, v in t.ratio.items()}
     for pool, w in ratio.items():

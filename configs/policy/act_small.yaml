@@ -1,6 +1,7 @@
 # LeRobot ACT at reduced width, trained from scratch on a CPU, on robot state plus object and goal
 # positions (ManiSkill-style state observations). Chunk size = curation.horizon.
 name: act_small
+inputs: state
 state_key: observation.state
 env_state_keys:
   - privileged.object_pos

@@ -84,17 +84,21 @@ def run_episode(
 
     env.reset(seed=seed, options={"reconfigure": True})
     policy.reset()
+    cameras = list(getattr(policy.config, "image_features", {}) or {})  # image policies (pi05) see `main`
+    instruction = env.unwrapped.episode_config.instruction
     frames = []
     success, steps = False, 0
     for steps in range(1, max_steps + 1):  # noqa: B007 - steps is the count after the loop
         v = read_frame_values(env)
+        image = render_main(env) if (video is not None or cameras) else None
         if video is not None:
-            frames.append(render_main(env))
-        env_state = np.concatenate([v[k].reshape(-1) for k in env_state_keys]).astype(np.float32)
-        batch = {
-            "observation.state": torch.as_tensor(v[state_key])[None],
-            "observation.environment_state": torch.as_tensor(env_state)[None],
-        }
+            frames.append(image)
+        batch = {"observation.state": torch.as_tensor(v[state_key])[None], "task": [instruction]}
+        if env_state_keys:
+            env_state = np.concatenate([v[k].reshape(-1) for k in env_state_keys]).astype(np.float32)
+            batch["observation.environment_state"] = torch.as_tensor(env_state)[None]
+        for cam in cameras:
+            batch[cam] = torch.as_tensor(image).permute(2, 0, 1)[None].float() / 255.0
         with torch.no_grad():
             action = post(policy.select_action(pre(batch)))
         env.step(np.asarray(action.reshape(-1).cpu().numpy(), dtype=np.float32))

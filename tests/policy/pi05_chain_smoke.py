@@ -1,0 +1,82 @@
+"""TEST-ONLY: the train and evaluate stages with a reduced random π0.5 (tiny_pi05.py) on tiny fixture data.
+
+    HF_HOME=<cache with the tiny tokenizer> HF_HUB_OFFLINE=1 python tests/policy/pi05_chain_smoke.py OUT
+Prints one JSON line with the stage summaries.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).parent
+sys.path[:0] = [str(HERE), str(HERE.parent)]
+
+from factories import TASK_A, TASK_B, make_dataset  # noqa: E402
+from tiny_pi05 import tiny_pi05_sizes  # noqa: E402
+
+
+def main(out: Path) -> None:
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from ars import stage_curate
+    from ars.config import REPO_ROOT, register, validate
+    from policy import stage_train
+    from sim_eval import stage_evaluate
+
+    demos = make_dataset(out / "demos", [dict(n=14, task=TASK_A)], repo_id="test/demos")
+    rolls = make_dataset(
+        out / "rolls", [dict(n=14, task=TASK_B), dict(n=12, task=TASK_A, success=False)], repo_id="test/rolls"
+    )
+    register()
+    with initialize_config_dir(config_dir=str(REPO_ROOT / "configs"), version_base="1.3"):
+        cfg = compose(
+            config_name="config",
+            overrides=[
+                "dataset=lerobot",
+                f"dataset.datasets=[{{name: d, repo_id: test/demos, root: '{demos}', source: demo}},"
+                f"{{name: r, repo_id: test/rolls, root: '{rolls}', source: rollout}}]",
+                "dataset.build.image_size=32",
+                f"paths.data_dir={out / 'data'}",
+                f"run_dir={out / 'run'}",
+                "progress_bars=false",
+                "curation.horizon=4",
+                "policy=pi05",
+                "policy.params.pretrained=null",
+                "policy.params.dtype=float32",
+                "policy.params.gradient_checkpointing=false",
+                "+policy.params.image_resolution=[28,28]",
+                "+policy.params.tokenizer_max_length=48",
+                "+policy.params.num_inference_steps=2",
+                "train.steps=2",
+                "train.save_every=1",
+                "train.batch_size=2",
+                "eval.n_episodes=1",
+                "eval.max_steps=3",
+                "eval.n_videos=0",
+            ],
+        )
+    OmegaConf.set_struct(cfg, False)
+    validate(cfg)
+    run = out / "run"
+    with tiny_pi05_sizes():
+        stage_curate.run(cfg, run)
+        train = stage_train.run(cfg, run)
+        cfg.train.steps = 3
+        resumed = stage_train.run(cfg, run)
+        evaluate = stage_evaluate.run(cfg, run)
+    print(
+        json.dumps(
+            {
+                "train": {k: train[k] for k in ("steps", "checkpoints", "final_loss")},
+                "resumed": {k: resumed[k] for k in ("steps", "resumed_from", "samples_drawn_this_run")},
+                "evaluate": [{k: c[k] for k in ("step", "episodes")} for c in evaluate["checkpoints"]],
+            }
+        )
+    )
+
+
+if __name__ == "__main__":
+    main(Path(sys.argv[1]))
