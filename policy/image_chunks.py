@@ -18,12 +18,13 @@ from policy.chunk_pools import ChunkRef
 class ImageChunks:
     def __init__(self, specs: list[tuple[str, str, Path]], horizon: int, camera: str, state_key: str):
         """specs: (dataset name, repo_id, root) for each configured dataset."""
+        from lerobot.datasets.dataset_metadata import LeRobotDatasetMetadata
         from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
         self.horizon, self.camera, self.state_key = horizon, camera, state_key
         self.datasets = {}
         for name, repo_id, root in specs:
-            meta_fps = LeRobotDataset(repo_id, root=root, video_backend="pyav").meta.fps
+            meta_fps = LeRobotDatasetMetadata(repo_id, root=root).fps
             self.datasets[name] = LeRobotDataset(
                 repo_id,
                 root=root,

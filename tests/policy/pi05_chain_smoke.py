@@ -67,12 +67,17 @@ def main(out: Path) -> None:
         cfg.train.steps = 3
         resumed = stage_train.run(cfg, run)
         evaluate = stage_evaluate.run(cfg, run)
+        # fine-tune from the saved checkpoint as a local pretrained folder (the policy=pi05 loading path)
+        cfg.policy.params.pretrained = str(run / "train" / "checkpoints" / "000003" / "pretrained_model")
+        cfg.curate.from_run, cfg.train.steps = str(run), 1
+        finetuned = stage_train.run(cfg, out / "run2")
     print(
         json.dumps(
             {
                 "train": {k: train[k] for k in ("steps", "checkpoints", "final_loss")},
                 "resumed": {k: resumed[k] for k in ("steps", "resumed_from", "samples_drawn_this_run")},
                 "evaluate": [{k: c[k] for k in ("step", "episodes")} for c in evaluate["checkpoints"]],
+                "finetuned_from_local": finetuned["steps"],
             }
         )
     )

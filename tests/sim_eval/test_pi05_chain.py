@@ -38,6 +38,7 @@ def test_reduced_pi05_trains_resumes_and_is_evaluated(renderer, tmp_path):
     assert r["resumed"]["steps"] == 3 and r["resumed"]["resumed_from"].endswith("000002")
     assert sum(r["resumed"]["samples_drawn_this_run"].values()) == 2
     assert [c["step"] for c in r["evaluate"]] == [1, 2, 3]
+    assert r["finetuned_from_local"] == 1
 
 
 def test_missing_pi05_weights_say_where_and_how(tiny_data, tmp_path):
