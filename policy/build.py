@@ -43,6 +43,20 @@ def register(name: str) -> Callable:
     return deco
 
 
+def _action_steps(horizon: int, n_action_steps: int | None) -> int:
+    """Actions executed per inference: H by default, at most H (DESIGN.md, Horizon)."""
+    n = horizon if n_action_steps is None else int(n_action_steps)
+    if not 1 <= n <= horizon:
+        raise PolicyConfigError(f"policy.params.n_action_steps must lie in [1, H={horizon}], got {n}")
+    return n
+
+
+def _torch_stats(stats: dict) -> dict:
+    import torch
+
+    return {k: {s: torch.as_tensor(np.asarray(v)) for s, v in d.items()} for k, d in stats.items()}
+
+
 def build_policy(name: str, horizon: int, dims: dict[str, int], stats: dict, params: dict) -> Built:
     if name not in POLICIES:
         raise PolicyConfigError(f"unknown policy {name!r}; known policies: {', '.join(sorted(POLICIES))}")
@@ -71,17 +85,12 @@ def act_small(
     lr: float = 1e-4,
     device: str = "cpu",
 ) -> Built:
-    import torch
     from lerobot.configs.types import FeatureType, PolicyFeature
     from lerobot.policies.act.configuration_act import ACTConfig
     from lerobot.policies.act.modeling_act import ACTPolicy
     from lerobot.policies.act.processor_act import make_act_pre_post_processors
 
-    n_action_steps = horizon if n_action_steps is None else int(n_action_steps)
-    if not 1 <= n_action_steps <= horizon:
-        raise PolicyConfigError(
-            f"policy.params.n_action_steps must lie in [1, H={horizon}], got {n_action_steps}"
-        )
+    n_action_steps = _action_steps(horizon, n_action_steps)
     cfg = ACTConfig(
         input_features={
             "observation.state": PolicyFeature(FeatureType.STATE, (dims["observation.state"],)),
@@ -108,7 +117,7 @@ def act_small(
         device=device,
     )
     policy = ACTPolicy(cfg)
-    torch_stats = {k: {s: torch.as_tensor(np.asarray(v)) for s, v in d.items()} for k, d in stats.items()}
+    torch_stats = _torch_stats(stats)
     pre, post = make_act_pre_post_processors(cfg, dataset_stats=torch_stats)
     return Built(policy, pre, post)
 
@@ -156,11 +165,7 @@ def pi05(
     from lerobot.policies.pi05.modeling_pi05 import PI05Policy
     from lerobot.policies.pi05.processor_pi05 import make_pi05_pre_post_processors
 
-    n_action_steps = horizon if n_action_steps is None else int(n_action_steps)
-    if not 1 <= n_action_steps <= horizon:
-        raise PolicyConfigError(
-            f"policy.params.n_action_steps must lie in [1, H={horizon}], got {n_action_steps}"
-        )
+    n_action_steps = _action_steps(horizon, n_action_steps)
     settings = dict(
         input_features={
             camera: PolicyFeature(FeatureType.VISUAL, tuple(dims[camera])),
@@ -186,6 +191,6 @@ def pi05(
     else:
         cfg = PI05Config(**settings)
         policy = PI05Policy(cfg)
-    torch_stats = {k: {s: torch.as_tensor(np.asarray(v)) for s, v in d.items()} for k, d in stats.items()}
+    torch_stats = _torch_stats(stats)
     pre, post = make_pi05_pre_post_processors(policy.config, dataset_stats=torch_stats)
     return Built(policy, pre, post)
