@@ -126,3 +126,28 @@ def make_dataset(
         ds.save_episode()
     ds.finalize()
     return Path(root)
+
+
+def datasets_override(
+    demos: Path,
+    rollouts: Path,
+    demo_repo: str = "test/demos",
+    rollout_repo: str = "test/rollouts",
+    names: tuple[str, str] = ("demos", "rollouts"),
+) -> str:
+    """The Hydra override naming a demo and a rollout fixture dataset (``dataset=lerobot`` layout)."""
+    return (
+        f"dataset.datasets=[{{name: {names[0]}, repo_id: {demo_repo}, root: '{demos}', source: demo}},"
+        f"{{name: {names[1]}, repo_id: {rollout_repo}, root: '{rollouts}', source: rollout}}]"
+    )
+
+
+def compose_config(overrides: list[str]):
+    """The project's Hydra config composed in-process (no run directory is created)."""
+    from hydra import compose, initialize_config_dir
+
+    from ars.config import REPO_ROOT, register
+
+    register()
+    with initialize_config_dir(config_dir=str(REPO_ROOT / "configs"), version_base="1.3"):
+        return compose(config_name="config", overrides=overrides)

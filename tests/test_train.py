@@ -6,15 +6,13 @@ import sys
 
 import pandas as pd
 import pytest
+from factories import datasets_override
 
 from ars.config import REPO_ROOT
 
 
 def _run(tiny_data, tmp_path, run, *extra):
-    datasets = (
-        f"dataset.datasets=[{{name: demos, repo_id: test/demos, root: '{tiny_data['demos']}', source: demo}},"
-        f"{{name: rollouts, repo_id: test/rollouts, root: '{tiny_data['rollouts']}', source: rollout}}]"
-    )
+    datasets = datasets_override(tiny_data["demos"], tiny_data["rollouts"])
     return subprocess.run(
         [
             sys.executable,

@@ -6,33 +6,28 @@ Uses a TEST DOUBLE scorer (scripted, no model) registered for the test only.
 import json
 
 import pandas as pd
-from hydra import compose, initialize_config_dir
+from factories import compose_config, datasets_override
 from omegaconf import OmegaConf
 from test_batch import ScriptedScorer
 
 from ars import stage_curate
-from ars.config import REPO_ROOT, register, validate
+from ars.config import validate
 from ars.scorers import SCORERS
 
 
 def test_failed_rollouts_are_left_out_and_counted(tiny_data, tmp_path, monkeypatch):
     monkeypatch.setitem(SCORERS, "scripted_test_double", lambda **kw: ScriptedScorer(fail={3}))
-    register()
-    with initialize_config_dir(config_dir=str(REPO_ROOT / "configs"), version_base="1.3"):
-        cfg = compose(
-            config_name="config",
-            overrides=[
-                "dataset=lerobot",
-                "dataset.datasets=["
-                f"{{name: d, repo_id: test/demos, root: '{tiny_data['demos']}', source: demo}},"
-                f"{{name: r, repo_id: test/rollouts, root: '{tiny_data['rollouts']}', source: rollout}}]",
-                "curation.scorer.name=scripted_test_double",
-                "curation.horizon=5",
-                f"paths.data_dir={tmp_path}",
-                f"run_dir={tmp_path / 'run'}",
-                "progress_bars=false",
-            ],
-        )
+    cfg = compose_config(
+        [
+            "dataset=lerobot",
+            datasets_override(tiny_data["demos"], tiny_data["rollouts"], names=("d", "r")),
+            "curation.scorer.name=scripted_test_double",
+            "curation.horizon=5",
+            f"paths.data_dir={tmp_path}",
+            f"run_dir={tmp_path / 'run'}",
+            "progress_bars=false",
+        ]
+    )
     OmegaConf.set_struct(cfg, False)
     validate(cfg)
     result = stage_curate.run(cfg, tmp_path / "run")

@@ -13,16 +13,15 @@ from pathlib import Path
 HERE = Path(__file__).parent
 sys.path[:0] = [str(HERE), str(HERE.parent)]
 
-from factories import TASK_A, TASK_B, make_dataset  # noqa: E402
+from factories import TASK_A, TASK_B, compose_config, datasets_override, make_dataset  # noqa: E402
 from tiny_pi05 import tiny_pi05_sizes  # noqa: E402
 
 
 def main(out: Path) -> None:
-    from hydra import compose, initialize_config_dir
     from omegaconf import OmegaConf
 
     from ars import stage_curate
-    from ars.config import REPO_ROOT, register, validate
+    from ars.config import validate
     from policy import stage_train
     from sim_eval import stage_evaluate
 
@@ -30,34 +29,30 @@ def main(out: Path) -> None:
     rolls = make_dataset(
         out / "rolls", [dict(n=14, task=TASK_B), dict(n=12, task=TASK_A, success=False)], repo_id="test/rolls"
     )
-    register()
-    with initialize_config_dir(config_dir=str(REPO_ROOT / "configs"), version_base="1.3"):
-        cfg = compose(
-            config_name="config",
-            overrides=[
-                "dataset=lerobot",
-                f"dataset.datasets=[{{name: d, repo_id: test/demos, root: '{demos}', source: demo}},"
-                f"{{name: r, repo_id: test/rolls, root: '{rolls}', source: rollout}}]",
-                "dataset.build.image_size=32",
-                f"paths.data_dir={out / 'data'}",
-                f"run_dir={out / 'run'}",
-                "progress_bars=false",
-                "curation.horizon=4",
-                "policy=pi05",
-                "policy.params.pretrained=null",
-                "policy.params.dtype=float32",
-                "policy.params.gradient_checkpointing=false",
-                "+policy.params.image_resolution=[28,28]",
-                "+policy.params.tokenizer_max_length=48",
-                "+policy.params.num_inference_steps=2",
-                "train.steps=2",
-                "train.save_every=1",
-                "train.batch_size=2",
-                "eval.n_episodes=1",
-                "eval.max_steps=3",
-                "eval.n_videos=0",
-            ],
-        )
+    cfg = compose_config(
+        [
+            "dataset=lerobot",
+            datasets_override(demos, rolls, rollout_repo="test/rolls", names=("d", "r")),
+            "dataset.build.image_size=32",
+            f"paths.data_dir={out / 'data'}",
+            f"run_dir={out / 'run'}",
+            "progress_bars=false",
+            "curation.horizon=4",
+            "policy=pi05",
+            "policy.params.pretrained=null",
+            "policy.params.dtype=float32",
+            "policy.params.gradient_checkpointing=false",
+            "+policy.params.image_resolution=[28,28]",
+            "+policy.params.tokenizer_max_length=48",
+            "+policy.params.num_inference_steps=2",
+            "train.steps=2",
+            "train.save_every=1",
+            "train.batch_size=2",
+            "eval.n_episodes=1",
+            "eval.max_steps=3",
+            "eval.n_videos=0",
+        ]
+    )
     OmegaConf.set_struct(cfg, False)
     validate(cfg)
     run = out / "run"

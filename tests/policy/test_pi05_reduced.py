@@ -3,31 +3,17 @@ locally built tokenizer in a temporary HF cache: preprocessing, forward, loss, b
 steps, checkpoint save and reload (weights and processors), action selection. Runs in a fresh process so
 HF_HOME and HF_HUB_OFFLINE take effect."""
 
-import json
 import math
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
-from tiny_pi05 import install_tiny_tokenizer
+from tiny_pi05 import run_script
 
 pytestmark = pytest.mark.slow
 
 
 def test_reduced_pi05_trains_saves_reloads_and_acts(tmp_path):
-    install_tiny_tokenizer(tmp_path / "hf")
-    env = dict(os.environ, HF_HOME=str(tmp_path / "hf"), HF_HUB_OFFLINE="1")
-    proc = subprocess.run(
-        [sys.executable, str(Path(__file__).parent / "pi05_smoke.py"), str(tmp_path / "out")],
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=600,
-    )
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    result = json.loads(proc.stdout.strip().splitlines()[-1])
+    result = run_script(Path(__file__).parent / "pi05_smoke.py", tmp_path, timeout=600)
     assert result["params"] < 60_000_000
     assert all(math.isfinite(x) and x > 0 for x in result["losses"])  # finite, positive flow-matching losses
     assert result["reload_equal"] is True

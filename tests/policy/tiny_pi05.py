@@ -111,3 +111,24 @@ def offline_hf_home(path: Path):
                 os.environ.pop(k, None)
             else:
                 os.environ[k] = v
+
+
+def run_script(script: Path, tmp_path: Path, timeout: int = 900) -> dict:
+    """Run a π0.5 smoke script in a fresh process whose HF cache holds only the tiny tokenizer (offline);
+    returns the JSON line it prints last. A failing script fails with its stderr tail."""
+    import json
+    import subprocess
+    import sys
+
+    install_tiny_tokenizer(tmp_path / "hf")
+    env = dict(os.environ, HF_HOME=str(tmp_path / "hf"), HF_HUB_OFFLINE="1", SVT_LOG="1")
+    proc = subprocess.run(
+        [sys.executable, str(script), str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=timeout,
+    )
+    if proc.returncode != 0:
+        raise AssertionError(f"{Path(script).name} failed:\n{proc.stderr[-3000:]}")
+    return json.loads(proc.stdout.strip().splitlines()[-1])

@@ -8,6 +8,7 @@ import subprocess
 import sys
 
 import pytest
+from factories import datasets_override
 
 from ars.config import REPO_ROOT
 
@@ -15,10 +16,7 @@ pytestmark = [pytest.mark.sim, pytest.mark.slow]
 
 
 def _train(tiny_data, tmp_path, run, *extra):
-    datasets = (
-        f"dataset.datasets=[{{name: demos, repo_id: test/demos, root: '{tiny_data['demos']}', source: demo}},"
-        f"{{name: rollouts, repo_id: test/rollouts, root: '{tiny_data['rollouts']}', source: rollout}}]"
-    )
+    datasets = datasets_override(tiny_data["demos"], tiny_data["rollouts"])
     args = [
         sys.executable,
         str(REPO_ROOT / "train.py"),

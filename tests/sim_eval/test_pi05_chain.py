@@ -5,35 +5,25 @@ to provide the weights."""
 
 from __future__ import annotations
 
-import json
 import os
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from factories import datasets_override
 
 from ars.config import REPO_ROOT
 
 POLICY_TESTS = Path(__file__).parent.parent / "policy"
 sys.path.insert(0, str(POLICY_TESTS))
-from tiny_pi05 import install_tiny_tokenizer  # noqa: E402
+from tiny_pi05 import run_script  # noqa: E402
 
 pytestmark = [pytest.mark.sim, pytest.mark.slow]
 
 
 def test_reduced_pi05_trains_resumes_and_is_evaluated(renderer, tmp_path):
-    install_tiny_tokenizer(tmp_path / "hf")
-    env = dict(os.environ, HF_HOME=str(tmp_path / "hf"), HF_HUB_OFFLINE="1", SVT_LOG="1")
-    proc = subprocess.run(
-        [sys.executable, str(POLICY_TESTS / "pi05_chain_smoke.py"), str(tmp_path / "out")],
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=900,
-    )
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    r = json.loads(proc.stdout.strip().splitlines()[-1])
+    r = run_script(POLICY_TESTS / "pi05_chain_smoke.py", tmp_path)
     assert r["train"]["steps"] == 2 and r["train"]["checkpoints"] == ["000001", "000002"]
     assert r["resumed"]["steps"] == 3 and r["resumed"]["resumed_from"].endswith("000002")
     assert sum(r["resumed"]["samples_drawn_this_run"].values()) == 2
@@ -49,8 +39,7 @@ def test_missing_pi05_weights_say_where_and_how(tiny_data, tmp_path):
             str(REPO_ROOT / "train.py"),
             "stages=[curate,train]",
             "dataset=lerobot",
-            f"dataset.datasets=[{{name: d, repo_id: test/demos, root: '{tiny_data['demos']}', source: demo}},"
-            f"{{name: r, repo_id: test/rollouts, root: '{tiny_data['rollouts']}', source: rollout}}]",
+            datasets_override(tiny_data["demos"], tiny_data["rollouts"], names=("d", "r")),
             f"paths.data_dir={tmp_path / 'data'}",
             f"hydra.run.dir={tmp_path / 'run'}",
             "curation.horizon=5",
