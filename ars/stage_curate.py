@@ -73,10 +73,11 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     for k in keys:
         t = trajs[k]
         s = scores.get(k)
+        if s is None and t.source == "demo":
+            unscored_demos.append((k.index, t.last_frame))
+            continue
         if s is None:
-            (unscored_demos if t.source == "demo" else unscored_roll).append(
-                (k.index, t.last_frame) if t.source == "demo" else (k.index, t.last_frame, t.outcome)
-            )
+            unscored_roll.append((k.index, t.last_frame, t.outcome))
             continue
         score_log.append(
             {
