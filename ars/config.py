@@ -117,7 +117,24 @@ class CurateRef:
 
 
 @dataclass
+class LiberoEvalCfg:
+    """``eval.kind=libero``: every checkpoint at a multiple of ``every`` (and the last) on a LIBERO suite."""
+
+    suite: str = "libero_10"
+    rollouts: int = 100  # per task: 1,000 per checkpoint on libero_10
+    tasks: str = "all"  # all, or task ids such as 0,3
+    workers: int = 1  # rollout worker processes
+    max_steps: int = 0  # control steps per rollout; 0 = the suite's (520 for libero_10)
+    videos: int = 2  # rollouts per task saved as video
+    image_size: int = 256
+    every: int = 2000  # evaluate checkpoints whose step is a multiple of this (the last one always)
+    results: str | None = None  # <results>/<curation.name>/seed_<seed>/step_<n>.json; null: <run>/evaluate
+
+
+@dataclass
 class EvalCfg:
+    kind: str = "maniskill"  # maniskill (the embedded demo scene) | libero
+    libero: LiberoEvalCfg = field(default_factory=LiberoEvalCfg)
     n_episodes: int = 10
     seed: int = 1000  # evaluation seeds are disjoint from the data-generation seeds
     max_steps: int = 120  # control steps per episode (10 Hz)
@@ -273,7 +290,15 @@ def validate(cfg: Any) -> None:
             raise ConfigError("stages without curate need curate.from_run=PATH (an earlier run directory)")
     if "evaluate" in stages:
         e = cfg.eval
+        _choice("eval.kind", e.kind, ("maniskill", "libero"))
         _choice("eval.checkpoints", e.checkpoints, ("all", "last"))
+        if e.kind == "libero":
+            for key in ("rollouts", "workers", "image_size", "every"):
+                if e.libero[key] < 1:
+                    raise ConfigError(f"eval.libero.{key} must be >= 1, got {e.libero[key]}")
+            for key in ("max_steps", "videos"):
+                if e.libero[key] < 0:
+                    raise ConfigError(f"eval.libero.{key} must be >= 0, got {e.libero[key]}")
         for key in ("n_episodes", "max_steps"):
             if e[key] < 1:
                 raise ConfigError(f"eval.{key} must be >= 1, got {e[key]}")

@@ -1,4 +1,5 @@
-"""The evaluate stage on the embedded default: roll out every checkpoint in the ManiSkill demo scene.
+"""The evaluate stage on the embedded default: roll out every checkpoint in the ManiSkill demo scene
+(``eval.kind=libero`` hands over to :mod:`sim_eval.libero.stage`).
 
 Writes under ``<run_dir>/evaluate/``: ``results/<step>.json`` per checkpoint as it finishes (a rerun
 skips finished checkpoints), ``videos/<step>_ep<i>.mp4`` for the first few episodes, ``results.csv``,
@@ -26,6 +27,10 @@ def checkpoints_dir(cfg: Any, run_dir: Path) -> Path:
 
 
 def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
+    if cfg.eval.kind == "libero":
+        from sim_eval.libero import stage
+
+        return stage.run(cfg, run_dir)
     from tqdm.auto import tqdm
 
     from sim_eval.maniskill.features import FPS

@@ -60,6 +60,23 @@ def test_experiment_overlays_the_curation_preset():
     )
 
 
+@pytest.mark.parametrize(
+    ("preset", "rule"), [("vanilla", "none"), ("success_only", "success_only"), ("privileged", "zero")]
+)
+def test_libero_protocol_keeps_each_presets_selection_rule(preset, rule):
+    """tab:libero rows: the experiment sets H, the budget and LIBERO evaluation, never the rule."""
+    cfg = _compose(["experiment=libero_long_bc", f"curation={preset}"])
+    validate(cfg)
+    assert (cfg.curation.name, cfg.curation.rule, cfg.curation.horizon) == (preset, rule, 10)
+    assert (cfg.train.steps, cfg.train.save_every, dict(cfg.train.ratio)) == (
+        30000,
+        2000,
+        {"demo": 0.0, "rollout": 1.0},
+    )
+    assert (cfg.eval.kind, cfg.eval.libero.every, cfg.eval.libero.rollouts) == ("libero", 2000, 100)
+    assert list(cfg.stages) == ["curate", "train", "evaluate"]
+
+
 def test_default_is_the_embedded_maniskill_data_with_privileged_zero_threshold():
     cfg = _compose([])
     assert cfg.dataset.name == "maniskill_demo" and cfg.dataset.build.kind == "maniskill_demo"

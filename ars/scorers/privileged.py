@@ -12,42 +12,21 @@ relative to reset; L from the object's height above its reset height, modulated 
 counted as reached while the object stays in hand (the target is flat on the table, so lowering the object
 onto it must not read as lost progress); D from the 3-D distance of the object's centre to the containment
 region (the goal disc's footprint at resting height, with a 1 cm downward tolerance) relative to reset.
+
+Multi-goal datasets (LIBERO, recorded by ``sim_eval.libero.collect``) carry ``privileged.goals`` instead,
+scored by :func:`ars.scorers.goal_progress.goals_progress`; the scorer picks whichever the dataset has.
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 
 import numpy as np
 
 from ars.scorers.base import EpisodeScore
+from ars.scorers.goal_progress import GOALS_FEATURE, GoalParams, goals_progress
+from ars.scorers.placement import PlacementParams, lift_score, placement_score, reach_score
 from ars.trajectory import Trajectory, TrajectoryError
-
-
-@dataclass(frozen=True)
-class PlacementParams:
-    """Scoring constants, fixed before any training (metres)."""
-
-    cap: float = 0.98
-    reach_tolerance: float = 0.02  # R = 1 within this gripper–object distance
-    near: float = 0.05  # full proximity weight for lifting within this distance ...
-    far: float = 0.10  # ... falling to zero here
-    lift_height: float = 0.05  # L = 1 at this height above reset
-    down_tolerance: float = 0.01  # containment region extends this far below the resting height
-    up_tolerance: float = 0.01  # and this far above it
-
-    def __post_init__(self) -> None:
-        if not 0 < self.near < self.far:
-            raise ValueError(f"need 0 < near < far (metres), got near={self.near}, far={self.far}")
-        if self.lift_height <= 0 or self.reach_tolerance < 0:
-            raise ValueError("lift_height must be > 0 and reach_tolerance >= 0 (metres)")
-        if not 0 < self.cap <= 1:
-            raise ValueError(f"cap must lie in (0, 1], got {self.cap}")
-
-
-def placement_score(r: np.ndarray, lift: np.ndarray, d: np.ndarray, cap: float = 0.98) -> np.ndarray:
-    """u = min(cap, max(0.15 R + 0.35 L + 0.50 D, 0.35 L + 0.65 D)); arrays of equal shape in [0, 1]."""
-    return np.minimum(cap, np.maximum(0.15 * r + 0.35 * lift + 0.50 * d, 0.35 * lift + 0.65 * d))
 
 
 def region_distance(
@@ -70,7 +49,7 @@ def pick_place_progress(
     grasped: np.ndarray,
     placed: np.ndarray,
     success: np.ndarray,
-    params: PlacementParams = PlacementParams(),
+    params: PlacementParams | None = None,
 ) -> np.ndarray:
     """Progress (T+1,) in [0, 1] for one pick-and-place goal.
 
@@ -79,18 +58,10 @@ def pick_place_progress(
         radius, rest_z: (T+1,) goal radius and the object's resting centre height.
         grasped, placed, success: (T+1,) booleans: grasp flag, containment predicate, task success.
     """
+    params = params or PlacementParams()
     grasped, placed, success = (np.asarray(a, dtype=bool) for a in (grasped, placed, success))
-    d_reach = np.linalg.norm(tcp - obj, axis=1)
-    d0 = max(d_reach[0] - params.reach_tolerance, 1e-6)
-    r = np.clip((d_reach[0] - d_reach) / d0, 0.0, 1.0)
-    r = np.where(d_reach <= params.reach_tolerance, 1.0, r)
-
-    proximity = np.clip((params.far - d_reach) / (params.far - params.near), 0.0, 1.0)
-    lift_now = np.clip((obj[:, 2] - obj[0, 2]) / params.lift_height, 0.0, 1.0) * proximity
-    lift = lift_now.copy()
-    for t in range(1, lift.size):  # lifting, once reached, holds while the object stays grasped
-        if grasped[t] and grasped[t - 1]:
-            lift[t] = max(lift[t], lift[t - 1])
+    r, proximity = reach_score(tcp, obj, params)
+    lift = lift_score(obj[:, 2], proximity, grasped, params)
 
     dist = region_distance(obj, goal, radius, rest_z, params.down_tolerance, params.up_tolerance)
     d = np.clip(1.0 - dist / dist[0], 0.0, 1.0) if dist[0] > 0 else np.ones_like(dist)
@@ -111,21 +82,22 @@ FEATURES = (
 
 
 class PrivilegedScorer:
-    """Scores a trajectory from its recorded simulator state (no model). Needs the privileged.* features
-    of the ManiSkill demo data and a success feature (default ``next.success``)."""
+    """Scores a trajectory from its recorded simulator state (no model): the goal blocks of a multi-goal
+    recording (``privileged.goals``, LIBERO) or the pick-and-place features of the ManiSkill demo data,
+    plus a success feature (default ``next.success``)."""
 
     name = "privileged"
-    version = "1"
+    version = "2"
 
     def __init__(self, success_feature: str = "next.success", **params: float):
-        known = set(PlacementParams.__dataclass_fields__)
+        known = set(GoalParams.__dataclass_fields__)
         unknown = sorted(set(params) - known)
         if unknown:
             raise ValueError(
                 f"unknown parameter(s) {unknown}; accepted: success_feature, {', '.join(sorted(known))}"
             )
         self.success_feature = success_feature
-        self.params = PlacementParams(**{k: float(v) for k, v in params.items()})
+        self.params = GoalParams(**{k: float(v) for k, v in params.items()})
 
     def provenance(self) -> dict:
         return {
@@ -137,11 +109,28 @@ class PrivilegedScorer:
 
     def score(self, trajectory: Trajectory) -> EpisodeScore:
         try:
-            f = {name: trajectory.feature(name) for name in (*FEATURES, self.success_feature)}
+            success = trajectory.feature(self.success_feature)[:, 0] > 0.5
+        except TrajectoryError as e:
+            raise TrajectoryError(
+                f"{e}. The privileged scorer needs a per-frame success feature; set "
+                "curation.scorer.params.success_feature"
+            ) from None
+        try:
+            goals = trajectory.feature(GOALS_FEATURE)
+        except TrajectoryError:
+            goals = None
+        if goals is not None:
+            try:
+                p = goals_progress(goals, success, self.params)
+            except ValueError as e:
+                raise TrajectoryError(f"{trajectory.key}: {GOALS_FEATURE}: {e}") from None
+            return EpisodeScore.dense(trajectory.key.index, p, self.provenance())
+        try:
+            f = {name: trajectory.feature(name) for name in FEATURES}
         except TrajectoryError as e:
             raise TrajectoryError(
                 f"{e}. The privileged scorer needs simulator state recorded per frame "
-                f"({', '.join(FEATURES)}); "
+                f"({GOALS_FEATURE}, or the pick-and-place features {', '.join(FEATURES)}); "
                 "use a scorer that reads video (e.g. curation=ars) for this dataset"
             ) from None
         p = pick_place_progress(
@@ -152,7 +141,7 @@ class PrivilegedScorer:
             f["privileged.object_rest_z"][:, 0],
             f["privileged.is_grasped"][:, 0] > 0.5,
             f["privileged.is_placed"][:, 0] > 0.5,
-            f[self.success_feature][:, 0] > 0.5,
+            success,
             self.params,
         )
         return EpisodeScore.dense(trajectory.key.index, p, self.provenance())

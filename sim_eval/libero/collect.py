@@ -9,8 +9,9 @@ episode, task, init state, seed).
 Frames are what the policy saw (LeRobot's LIBERO processing: both cameras rotated 180 degrees, 8-D state
 eef position + axis-angle + gripper), recorded before each action; the last frame has a zero action.
 Simulator state per frame (``privileged.sim_state``, MuJoCo's flattened state, zero-padded to
-``SIM_STATE_DIM`` with its length in ``privileged.sim_state_dim``) and the goal predicates
-(``privileged.goal_satisfied``, padded to ``MAX_GOALS``) let privileged progress be computed later. Each
+``SIM_STATE_DIM`` with its length in ``privileged.sim_state_dim``) and the goal predicates with their
+geometry (``privileged.goals``, :mod:`sim_eval.libero.goal_probe`) let ``curation=privileged`` score the
+rollouts without a simulator (`app:privileged-progress`). Each
 rollout is cached as it finishes (``DIR/cache``), so an interrupted collection resumes; the dataset is
 (re)written from the cache at the end.
 """
@@ -28,12 +29,13 @@ import pandas as pd
 
 from ars import atomic
 from ars.cli_args import Arg, parse_or_exit
+from ars.scorers.goal_progress import GOAL_WIDTH, GOALS_FEATURE, MAX_GOALS
 from sim_eval.libero import evaluate as ev
+from sim_eval.libero.goal_probe import GoalProbe
 from sim_eval.libero.runtime import LiberoUnavailable, prepare
 from sim_eval.libero.suites import get_suite
 
 SIM_STATE_DIM = 256
-MAX_GOALS = 4
 FPS = 20
 CAMERAS = ("observation.images.image", "observation.images.image2")
 
@@ -48,7 +50,7 @@ def features(image_size: int) -> dict:
         "next.success": {"dtype": "bool", "shape": (1,), "names": None},
         "privileged.sim_state": {"dtype": "float32", "shape": (SIM_STATE_DIM,), "names": None},
         "privileged.sim_state_dim": {"dtype": "float32", "shape": (1,), "names": None},
-        "privileged.goal_satisfied": {"dtype": "float32", "shape": (MAX_GOALS,), "names": None},
+        GOALS_FEATURE: {"dtype": "float32", "shape": (MAX_GOALS * GOAL_WIDTH,), "names": None},
     }
 
 
@@ -81,7 +83,7 @@ def _collect(job: ev.Job) -> Path:
         obs, _ = env.reset(seed=[job.seed])
         inner = env.envs[0]._env
         task = env.call("task_description")[0]
-        goals = inner.env.parsed_problem["goal_state"]
+        probe = GoalProbe(inner.env)
         success = False
 
         def record(o: dict, action: np.ndarray, ok: bool) -> None:
@@ -93,8 +95,7 @@ def _collect(job: ev.Job) -> Path:
             sim = np.asarray(inner.get_sim_state(), np.float32)
             cols["privileged.sim_state"].append(_pad(sim, SIM_STATE_DIM))
             cols["privileged.sim_state_dim"].append(np.asarray([sim.size], np.float32))
-            sat = np.asarray([float(inner.env._eval_predicate(g)) for g in goals], np.float32)
-            cols["privileged.goal_satisfied"].append(_pad(sat, MAX_GOALS))
+            cols[GOALS_FEATURE].append(probe.measure())
 
         for _ in range(w["max_steps"]):
             o = preprocess_observation(obs)
@@ -113,7 +114,7 @@ def _collect(job: ev.Job) -> Path:
         record(o, np.zeros(7, np.float32), success)
     finally:
         env.close()
-    meta = {**job.__dict__, "task": task, "success": success, "goals": [list(map(str, g)) for g in goals]}
+    meta = {**job.__dict__, "task": task, "success": success, "goals": probe.goals}
     path = cache_path(Path(w["out"]), job)
 
     def write(tmp: Path) -> None:

@@ -8,8 +8,9 @@ Rollouts run through LeRobot's own LIBERO environment and rollout loop (``lerobo
 ``lerobot.scripts.lerobot_eval.rollout``): rollout i of a task starts from benchmark init state i mod 50,
 10 wait steps that do not count, at most the suite's control steps (520 for libero_10; ``max_steps``
 overrides, 0 = the suite's), action chunks as the policy executes them, so a LeRobot π0.5 LIBERO
-checkpoint runs unchanged. Each rollout's result is written to ``out/rollouts/`` as it finishes; a
-rerun skips finished ones. The checkpoint result goes to ``out/step_<step>.json`` in the layout
+checkpoint runs unchanged. Each rollout's result is written to ``out/step_<step>/rollouts/`` as it
+finishes (videos to ``out/step_<step>/videos/``); a rerun skips finished ones. The checkpoint result goes
+to ``out/step_<step>.json`` in the layout
 ``python -m sim_eval.aggregate`` reads (``method``, ``seed``, ``step``, ``task_success``,
 ``mean_success``), so sweeps write ``<results>/<method>/seed_<k>/``. Workers are spawned processes
 (EGL contexts do not survive fork). Rates are fractions 0..1.
@@ -193,7 +194,7 @@ def _run(job: Job) -> dict:
 
 def evaluate(
     checkpoint: Path,
-    out: Path,
+    work: Path,
     suite: Suite,
     rollouts: int,
     tasks: list[int] | None,
@@ -204,19 +205,76 @@ def evaluate(
     image_size: int,
     progress: bool = True,
 ) -> list[dict]:
-    """Run the unfinished rollouts; returns every rollout result (finished earlier or now)."""
+    """Run the unfinished rollouts of one checkpoint into ``work`` (``rollouts/``, ``videos/``); returns
+    every rollout result (finished earlier or now)."""
     from tqdm.auto import tqdm
 
     jobs = plan(suite.n_tasks, tasks, rollouts, seed)
-    done = {j: json.loads(result_path(out, j).read_text()) for j in jobs if result_path(out, j).is_file()}
+    done = {j: json.loads(result_path(work, j).read_text()) for j in jobs if result_path(work, j).is_file()}
     todo = [j for j in jobs if j not in done]
-    args = (str(checkpoint), suite.name, image_size, max_steps or suite.max_steps, videos, str(out))
+    args = (str(checkpoint), suite.name, image_size, max_steps or suite.max_steps, videos, str(work))
     bar = tqdm(
         total=len(jobs), initial=len(done), desc=f"LIBERO {suite.name}", unit="rollout", disable=not progress
     )
     done.update(run_jobs(todo, _run, args, workers, bar))
     bar.close()
     return [done[j] for j in jobs]
+
+
+def evaluate_checkpoint(
+    checkpoint: Path,
+    out: Path,
+    suite: Suite,
+    *,
+    rollouts: int,
+    tasks: list[int] | None,
+    workers: int,
+    seed: int,
+    max_steps: int,
+    videos: int,
+    image_size: int,
+    method: str,
+    train_seed: int,
+    step: int,
+    extra: dict | None = None,
+    progress: bool = True,
+) -> tuple[dict, Path]:
+    """Evaluate one checkpoint into ``out/step_<step>.json`` (rollouts under ``out/step_<step>/``) and
+    return (result, path). A finished result of the same checkpoint is returned as is; one that belongs
+    to another checkpoint raises ValueError (a results folder reused by a different run)."""
+    path = Path(out) / f"step_{step}.json"
+    if path.is_file():
+        old = json.loads(path.read_text())
+        if Path(old.get("checkpoint", "")).resolve() != Path(checkpoint).resolve():
+            raise ValueError(
+                f"{path} holds the result of another checkpoint ({old.get('checkpoint')}); give this run "
+                "a results folder of its own"
+            )
+        return old, path
+    results = evaluate(
+        checkpoint,
+        Path(out) / f"step_{step}",
+        suite,
+        rollouts,
+        tasks,
+        workers,
+        seed,
+        max_steps,
+        videos,
+        image_size,
+        progress,
+    )
+    summary = {
+        "method": method,
+        "seed": train_seed,
+        "step": step,
+        **summarize(results),
+        "checkpoint": str(checkpoint),
+        "suite": suite.name,
+        "eval_seed": seed,
+        **(extra or {}),
+    }
+    return summary, atomic.write_json(path, summary)
 
 
 def main(argv: list[str]) -> int:
@@ -245,31 +303,24 @@ def main(argv: list[str]) -> int:
         suite = get_suite(a["suite"])
         tasks = parse_tasks(a["tasks"])
         prepare()  # LIBERO missing: a named error now, not a traceback from a worker
-        out = Path(a["out"])
-        results = evaluate(
+        summary, path = evaluate_checkpoint(
             ckpt,
-            out,
+            Path(a["out"]),
             suite,
-            a["rollouts"],
-            tasks,
-            a["workers"],
-            a["seed"],
-            a["max_steps"],
-            a["videos"],
-            a["image_size"],
+            rollouts=a["rollouts"],
+            tasks=tasks,
+            workers=a["workers"],
+            seed=a["seed"],
+            max_steps=a["max_steps"],
+            videos=a["videos"],
+            image_size=a["image_size"],
+            method=a["method"],
+            train_seed=a["train_seed"],
+            step=a["step"] if a["step"] >= 0 else _step_of(ckpt),
         )
     except (ValueError, LiberoUnavailable) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    step = a["step"] if a["step"] >= 0 else _step_of(ckpt)
-    summary = {
-        "method": a["method"],
-        "seed": a["train_seed"],
-        "step": step,
-        **summarize(results),
-        "checkpoint": str(ckpt),
-    }
-    path = atomic.write_json(out / f"step_{step}.json", summary)
     print(f"mean success {summary['mean_success']:.3f} over {summary['n_rollouts']} rollouts -> {path}")
     return 0
 

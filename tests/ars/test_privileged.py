@@ -5,7 +5,8 @@ import pytest
 
 from ars.lerobot_io import DatasetSpec, LeRobotEpisodes, OutcomeSpec
 from ars.scorers import UnknownScorer, make_scorer
-from ars.scorers.privileged import PlacementParams, pick_place_progress, placement_score, region_distance
+from ars.scorers.placement import PlacementParams, placement_score
+from ars.scorers.privileged import pick_place_progress, region_distance
 
 
 def test_placement_score_formula_and_cap():

@@ -1,0 +1,121 @@
+"""The evaluate stage with ``eval.kind=libero``: every checkpoint of this run on a LIBERO suite.
+
+A Hydra multirun then runs the whole `tab:libero` protocol, one job per method and seed, on any launcher
+(``hydra/launcher=local`` for joblib, ``hydra/launcher=slurm`` for submitit):
+
+    python train.py -m experiment=libero_long_bc curation=vanilla,privileged seed=0,1,2 hydra/launcher=slurm
+    python -m sim_eval.aggregate results=results/libero_long
+
+Checkpoints whose step is a multiple of ``eval.libero.every``, and the last one, are evaluated into
+``<results>/<curation.name>/seed_<seed>/step_<n>.json`` (with the run's retained ratio), resumably: a
+finished checkpoint is read back, a half-finished one resumes at its next rollout. Writes
+``<run>/evaluate/summary.json`` (per checkpoint mean success, best checkpoint: highest mean success, ties
+to the earliest step) and ``<run>/evaluate/success.png``. Rates are fractions 0..1.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from sim_eval.checkpoint_results import best_checkpoint
+
+
+def checkpoint_steps(steps: list[int], every: int, which: str) -> list[int]:
+    """The steps to evaluate: multiples of ``every`` plus the last (``which=all``), or the last only."""
+    if not steps:
+        return []
+    last = max(steps)
+    if which == "last":
+        return [last]
+    return sorted({s for s in steps if s % every == 0} | {last})
+
+
+def _retained(run_dir: Path, cfg: Any) -> float | None:
+    src = Path(cfg.curate.from_run) if cfg.curate.from_run else Path(run_dir)
+    summary = src / "curate" / "summary.json"
+    if not summary.is_file():
+        return None
+    return json.loads(summary.read_text()).get("retained_ratio")
+
+
+def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
+    from sim_eval.aggregate import plot
+    from sim_eval.libero.evaluate import evaluate_checkpoint, parse_tasks
+    from sim_eval.libero.runtime import prepare
+    from sim_eval.libero.suites import get_suite
+    from sim_eval.stage_evaluate import checkpoints_dir
+
+    e, lib = cfg.eval, cfg.eval.libero
+    suite, tasks = get_suite(lib.suite), parse_tasks(lib.tasks)
+    prepare()
+    ckdir = checkpoints_dir(cfg, run_dir)
+    found = {
+        int(p.name): p / "pretrained_model"
+        for p in ckdir.iterdir()
+        if p.name.isdigit() and (p / "pretrained_model" / "config.json").is_file()
+    }
+    method, seed = str(cfg.curation.name), int(cfg.seed)
+    out = Path(run_dir) / "evaluate"
+    results_root = Path(lib.results) if lib.results else out / "libero"
+    where = results_root / method / f"seed_{seed}"
+    extra = {"retained": _retained(Path(run_dir), cfg), "run": str(run_dir)}
+    results = []
+    for step in checkpoint_steps(sorted(found), lib.every, e.checkpoints):
+        r, _ = evaluate_checkpoint(
+            found[step],
+            where,
+            suite,
+            rollouts=lib.rollouts,
+            tasks=tasks,
+            workers=lib.workers,
+            seed=e.seed,
+            max_steps=lib.max_steps,
+            videos=lib.videos,
+            image_size=lib.image_size,
+            method=method,
+            train_seed=seed,
+            step=step,
+            extra=extra,
+            progress=cfg.progress_bars,
+        )
+        results.append(r)
+    checkpoints = [
+        {"step": r["step"], "episodes": r["n_rollouts"], "success_rate": r["mean_success"]} for r in results
+    ]
+    best = best_checkpoint(
+        [{**c, "checkpoint": str(found[c["step"]])} for c in checkpoints if c["success_rate"] is not None]
+    )
+    png = plot({method: {seed: results}}, out / "success.png") if results else None
+    summary = {
+        "kind": "libero",
+        "suite": suite.name,
+        "results": str(where),
+        "checkpoints": checkpoints,
+        "task_success": {str(r["step"]): r["task_success"] for r in results},
+        "best": best,
+        "rollouts_per_task": lib.rollouts,
+        "seed": e.seed,
+        "plot": str(png) if png else None,
+    }
+    from ars import atomic
+
+    atomic.write_json(out / "summary.json", summary)
+    return {**summary, "markdown": _markdown(summary)}
+
+
+def _markdown(s: dict[str, Any]) -> str:
+    lines = [
+        f"LIBERO {s['suite']}: {s['rollouts_per_task']} rollouts per task per checkpoint "
+        f"(evaluation seed {s['seed']}); results in `{s['results']}`.",
+        "",
+        "| step | rollouts | mean success |",
+        "|---|---|---|",
+    ]
+    lines += [f"| {c['step']} | {c['episodes']} | {c['success_rate']:.3f} |" for c in s["checkpoints"]]
+    if s["best"]:
+        lines += ["", f"Best checkpoint: step {s['best']['step']} ({s['best']['success_rate']:.3f})."]
+    if s["plot"]:
+        lines += ["", f"![success vs step]({Path(s['plot']).name})"]
+    return "\n".join(lines)
