@@ -6,8 +6,11 @@ reads ``DIR/<method>/seed_<k>/step_<n>.json`` (each at least ``{"method", "seed"
 "task_success": {task: rate}, "mean_success"}``), and for each method and seed takes the checkpoint with
 the highest mean success (ties: the earliest step) and the final checkpoint (the largest step found).
 Writes ``DIR/summary.json`` with, per method, ``best_mean``, ``best_std``, ``final_mean``, ``final_std``
-(sample std, ddof = 1; null over one seed), ``n_seeds`` and the per-seed picks, plus
-``DIR/success_vs_step.png`` (one panel per method, one line per seed). Rates are fractions 0..1.
+(sample std, ddof = 1; null over one seed), ``n_seeds`` and the per-seed picks; ``vs_vanilla`` (best
+mean minus that of the method named ``vanilla``, when there is one) and ``retained`` (mean over seeds of
+the runs' retained chunk ratio, when the result files carry it), plus ``DIR/success_vs_step.png`` (one
+panel per method, one line per seed). Rates are fractions 0..1; the printed table shows percentages in the
+layout of `tab:libero`.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from ars import atomic
 from ars.cli_args import Arg, parse_or_exit
 from sim_eval.seed_summary import aggregate
 
+BASELINE = "vanilla"
 _SEED = re.compile(r"^seed_(\d+)$")
 _STEP = re.compile(r"^step_(\d+)\.json$")
 
@@ -85,8 +89,14 @@ def summarize(found: dict[str, dict[int, list[dict]]]) -> dict:
             picks.setdefault(method, {})[str(seed)] = p
             rows.append({"method": method, "seed": seed, "best": p["best"], "final": p["final"]})
     methods = aggregate(rows)
+    base = methods.get(BASELINE)
     for method, s in methods.items():
         s["per_seed"] = picks[method]
+        s["vs_vanilla"] = s["best_mean"] - base["best_mean"] if base else None
+        kept = [
+            r["retained"] for rs in found[method].values() for r in rs[:1] if r.get("retained") is not None
+        ]
+        s["retained"] = sum(kept) / len(kept) if kept else None
     return methods
 
 
@@ -120,7 +130,21 @@ def plot(found: dict[str, dict[int, list[dict]]], path: Path) -> Path:
 
 
 def _pm(mean: float, std: float | None) -> str:
-    return f"{mean:.3f} ± {'n/a' if std is None else f'{std:.3f}'}"
+    return f"{100 * mean:.1f} ± {'n/a' if std is None else f'{100 * std:.1f}'}"
+
+
+def table(summary: dict) -> str:
+    """The `tab:libero` layout in percent: best-checkpoint success, gain over vanilla, retained, final."""
+    cols = f"{'success (%)':>14s} {'vs vanilla':>10s} {'retained (%)':>12s} {'final (%)':>14s}"
+    lines = [f"{'method':24s} {cols} seeds"]
+    for m, s in summary.items():
+        vs = "---" if s["vs_vanilla"] is None or m == BASELINE else f"{100 * s['vs_vanilla']:+.1f}"
+        kept = "n/a" if s["retained"] is None else f"{100 * s['retained']:.1f}"
+        lines.append(
+            f"{m:24s} {_pm(s['best_mean'], s['best_std']):>14s} {vs:>10s} {kept:>12s} "
+            f"{_pm(s['final_mean'], s['final_std']):>14s} {s['n_seeds']}"
+        )
+    return "\n".join(lines)
 
 
 def main(argv: list[str]) -> int:
@@ -144,10 +168,7 @@ def main(argv: list[str]) -> int:
     summary = summarize(found)
     atomic.write_json(root / "summary.json", summary)
     png = plot(found, root / "success_vs_step.png")
-    print(f"{'method':24s} {'best (mean ± std)':>20s} {'final (mean ± std)':>20s} seeds")
-    for m, s in summary.items():
-        best, final = _pm(s["best_mean"], s["best_std"]), _pm(s["final_mean"], s["final_std"])
-        print(f"{m:24s} {best:>20s} {final:>20s} {s['n_seeds']}")
+    print(table(summary))
     print(f"summary: {root / 'summary.json'}\nplot:    {png}")
     return 0
 

@@ -15,7 +15,6 @@ to the earliest step) and ``<run>/evaluate/success.png``. Rates are fractions 0.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
@@ -32,19 +31,12 @@ def checkpoint_steps(steps: list[int], every: int, which: str) -> list[int]:
     return sorted({s for s in steps if s % every == 0} | {last})
 
 
-def _retained(run_dir: Path, cfg: Any) -> float | None:
-    src = Path(cfg.curate.from_run) if cfg.curate.from_run else Path(run_dir)
-    summary = src / "curate" / "summary.json"
-    if not summary.is_file():
-        return None
-    return json.loads(summary.read_text()).get("retained_ratio")
-
-
 def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     from sim_eval.aggregate import plot
     from sim_eval.libero.evaluate import evaluate_checkpoint, parse_tasks
     from sim_eval.libero.runtime import prepare
     from sim_eval.libero.suites import get_suite
+    from sim_eval.libero.sweep import retained_ratio
     from sim_eval.stage_evaluate import checkpoints_dir
 
     e, lib = cfg.eval, cfg.eval.libero
@@ -60,7 +52,8 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     out = Path(run_dir) / "evaluate"
     results_root = Path(lib.results) if lib.results else out / "libero"
     where = results_root / method / f"seed_{seed}"
-    extra = {"retained": _retained(Path(run_dir), cfg), "run": str(run_dir)}
+    curated = Path(cfg.curate.from_run) if cfg.curate.from_run else Path(run_dir)
+    extra = {"retained": retained_ratio(curated), "run": str(run_dir)}
     results = []
     for step in checkpoint_steps(sorted(found), lib.every, e.checkpoints):
         r, _ = evaluate_checkpoint(

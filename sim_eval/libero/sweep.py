@@ -6,9 +6,10 @@
 
 Finds runs by their Hydra config (``<run>/.hydra/config.yaml``: the curation preset is the method, plus
 ``seed``) and their finished checkpoints (``<run>/train/checkpoints/<step>/pretrained_model``; the trainer
-renames a checkpoint into place only when it is complete). Checkpoints at multiples of ``every`` are
-evaluated into ``DIR/<method>/seed_<k>/step_<n>.json``; one that has its result file is never evaluated
-again, and a half-finished one resumes at its next rollout, so the sweep is safe to stop and restart.
+renames a checkpoint into place only when it is complete). Checkpoints at multiples of ``every``, and
+each run's last one, are evaluated into ``DIR/<method>/seed_<k>/step_<n>.json``; one that has its result
+file is never evaluated again, and a half-finished one resumes at its next rollout, so the sweep is safe
+to stop and restart.
 With ``watch=true`` it keeps polling for new checkpoints (a scheduled evaluator beside training).
 """
 
@@ -45,25 +46,40 @@ def run_identity(run: Path) -> tuple[str, int] | None:
 
 
 def pending(runs: Path, results: Path, every: int) -> list[Pending]:
-    """Finished checkpoints without a result file, in (method, seed, step) order."""
+    """Finished checkpoints without a result file, in (method, seed, step) order: steps that are
+    multiples of ``every``, and each run's last finished checkpoint (the final-checkpoint diagnostic;
+    while training goes on, that is the newest one so far)."""
+    from sim_eval.libero.stage import checkpoint_steps
+
     out = []
     for ckpts in sorted(Path(runs).glob("**/train/checkpoints")):
         ident = run_identity(ckpts.parent.parent)
         if ident is None:
             continue
-        for d in sorted(ckpts.iterdir()):
-            pm = d / "pretrained_model"
-            if not (d.name.isdigit() and (pm / "config.json").is_file()):
-                continue
-            step = int(d.name)
-            p = Pending(ident[0], ident[1], step, pm)
-            if step % every == 0 and not (p.out(results) / f"step_{step}.json").is_file():
+        found = {
+            int(d.name): d / "pretrained_model"
+            for d in ckpts.iterdir()
+            if d.name.isdigit() and (d / "pretrained_model" / "config.json").is_file()
+        }
+        for step in checkpoint_steps(sorted(found), every, "all"):
+            p = Pending(ident[0], ident[1], step, found[step])
+            if not (p.out(results) / f"step_{step}.json").is_file():
                 out.append(p)
     return sorted(out, key=lambda p: (p.method, p.seed, p.step))
 
 
+def retained_ratio(run_dir: Path) -> float | None:
+    """The run's retained chunk ratio from ``<run>/curate/summary.json`` (None when absent)."""
+    import json
+
+    summary = Path(run_dir) / "curate" / "summary.json"
+    return json.loads(summary.read_text()).get("retained_ratio") if summary.is_file() else None
+
+
 def main(argv: list[str]) -> int:
-    from sim_eval.libero import evaluate
+    from sim_eval.libero.evaluate import evaluate_checkpoint, parse_tasks
+    from sim_eval.libero.runtime import LiberoUnavailable, prepare
+    from sim_eval.libero.suites import get_suite
 
     spec = {
         "runs": Arg(str, help="a folder of training runs (e.g. a Hydra multirun)"),
@@ -76,32 +92,48 @@ def main(argv: list[str]) -> int:
         "workers": Arg(int, 1, "worker processes"),
         "seed": Arg(int, 1000, "evaluation seed"),
         "videos": Arg(int, 2, "rollouts per task saved as video"),
+        "tasks": Arg(str, "all", "all, or task ids such as 0,3"),
+        "max_steps": Arg(int, 0, "control steps per rollout; 0 = the suite's"),
+        "image_size": Arg(int, 256, "camera resolution"),
     }
     a = parse_or_exit(argv, spec, "python -m sim_eval.libero.sweep runs=DIR results=DIR [watch=true]")
     runs, results = Path(a["runs"]), Path(a["results"])
     if not runs.is_dir():
         print(f"error: runs={runs} is not a folder", file=sys.stderr)
         return 2
+    try:
+        suite = get_suite(a["suite"])
+        tasks = parse_tasks(a["tasks"])
+        prepare()
+    except (ValueError, LiberoUnavailable) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     while True:
         todo = pending(runs, results, a["every"])
         for p in todo:
             print(f"evaluating {p.method} seed {p.seed} step {p.step}: {p.checkpoint}")
-            rc = evaluate.main(
-                [
-                    f"checkpoint={p.checkpoint}",
-                    f"out={p.out(results)}",
-                    f"suite={a['suite']}",
-                    f"rollouts={a['rollouts']}",
-                    f"workers={a['workers']}",
-                    f"seed={a['seed']}",
-                    f"videos={a['videos']}",
-                    f"method={p.method}",
-                    f"train_seed={p.seed}",
-                    f"step={p.step}",
-                ]
-            )
-            if rc:
-                return rc
+            run_dir = p.checkpoint.parents[3]  # <run>/train/checkpoints/<step>/pretrained_model
+            try:
+                r, path = evaluate_checkpoint(
+                    p.checkpoint,
+                    p.out(results),
+                    suite,
+                    rollouts=a["rollouts"],
+                    tasks=tasks,
+                    workers=a["workers"],
+                    seed=a["seed"],
+                    max_steps=a["max_steps"],
+                    videos=a["videos"],
+                    image_size=a["image_size"],
+                    method=p.method,
+                    train_seed=p.seed,
+                    step=p.step,
+                    extra={"retained": retained_ratio(run_dir), "run": str(run_dir)},
+                )
+            except ValueError as e:
+                print(f"error: {e}", file=sys.stderr)
+                return 2
+            print(f"  mean success {r['mean_success']:.3f} -> {path}")
         if not a["watch"]:
             print(f"done: {len(todo)} checkpoint(s); next: python -m sim_eval.aggregate results={results}")
             return 0

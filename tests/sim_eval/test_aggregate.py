@@ -47,3 +47,18 @@ def test_bad_files_are_named(tmp_path, capsys):
     assert main([f"results={tmp_path}"]) == 2
     assert "disagree with the path" in capsys.readouterr().err
     assert main([f"results={tmp_path / 'nope'}"]) == 2
+
+
+def test_gain_over_vanilla_and_retained_in_the_tab_libero_layout(tmp_path, capsys):
+    for seed, (van, ars) in enumerate([(0.44, 0.58), (0.45, 0.57)]):
+        _write(tmp_path, "vanilla", seed, 2000, van)
+        _write(tmp_path, "ars", seed, 2000, ars)
+        for method, kept in (("vanilla", 1.0), ("ars", 0.6 + 0.1 * seed)):
+            f = tmp_path / method / f"seed_{seed}" / "step_2000.json"
+            f.write_text(json.dumps({**json.loads(f.read_text()), "retained": kept}))
+    assert main([f"results={tmp_path}"]) == 0
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["ars"]["vs_vanilla"] == pytest.approx(0.575 - 0.445) and s["vanilla"]["vs_vanilla"] == 0
+    assert s["ars"]["retained"] == pytest.approx(0.65) and s["vanilla"]["retained"] == 1.0
+    out = capsys.readouterr().out
+    assert "57.5 ± 0.7" in out and "+13.0" in out and "65.0" in out  # percent, like tab:libero

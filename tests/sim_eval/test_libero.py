@@ -268,3 +268,26 @@ def test_evaluate_stage_runs_libero_on_every_checkpoint_into_the_sweep_layout(tm
     assert step3["retained"] == 0.25 and step3["method"] == "privileged" and step3["seed"] == 1
     assert (run / "evaluate" / "success.png").stat().st_size > 0
     assert summarize(collect(results))["privileged"]["final_mean"] == 0.0
+
+
+@pytest.mark.libero
+def test_sweep_cli_evaluates_a_new_checkpoint_once_with_the_runs_retained_ratio(tmp_path, capsys):
+    from tiny_libero_policy import save_tiny_act
+
+    from ars import atomic
+    from sim_eval.libero.sweep import main as sweep
+
+    run = tmp_path / "runs" / "0"
+    (run / ".hydra").mkdir(parents=True)
+    (run / ".hydra" / "config.yaml").write_text("seed: 2\ncuration:\n  name: ars\n")
+    atomic.write_json(run / "curate" / "summary.json", {"retained_ratio": 0.5})
+    save_tiny_act(run / "train" / "checkpoints" / "000004" / "pretrained_model")
+    results = tmp_path / "results"
+    args = [f"runs={tmp_path / 'runs'}", f"results={results}", "every=2", "tasks=0", "rollouts=1"]
+    args += ["max_steps=4", "image_size=64", "videos=0"]
+    assert sweep(args) == 0
+    step = json.loads((results / "ars" / "seed_2" / "step_4.json").read_text())
+    assert (step["retained"], step["seed"], step["step"]) == (0.5, 2, 4)
+    stamp = (results / "ars" / "seed_2" / "step_4.json").stat().st_mtime_ns
+    assert sweep(args) == 0 and "done: 0 checkpoint(s)" in capsys.readouterr().out
+    assert (results / "ars" / "seed_2" / "step_4.json").stat().st_mtime_ns == stamp
