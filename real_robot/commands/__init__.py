@@ -1,0 +1,1 @@
+"""The ``python -m real_robot`` subcommands, one module each."""

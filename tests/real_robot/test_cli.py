@@ -1,0 +1,153 @@
+"""The non-interactive commands as scripts use them: log (contract), status, summary (contract), export."""
+
+from __future__ import annotations
+
+import json
+
+import pandas as pd
+import pytest
+from conftest import make_spec, run_cli
+
+from real_robot.__main__ import main
+from real_robot.records import TrialRecord
+from real_robot.store import TrialStore
+
+
+@pytest.fixture
+def cell(db):
+    with TrialStore.open(db) as st:
+        st.create_session(make_spec("ars_ref", trials=200, label="ARS + visual reference"))
+        st.create_session(make_spec("ars_outcome", trials=200))
+    return db
+
+
+def test_log_contract(cell):
+    base = [f"db={cell}", "config=ars_ref", "trial=0"]
+    ok = run_cli("log", *base, "outcome=success", "note=clean run", "operator=alice")
+    assert ok.returncode == 0 and "logged: ars_ref trial 0 = success (revision 0)" in ok.stdout
+    retry = run_cli("log", *base, "outcome=success", "note=clean run", "operator=alice")
+    assert retry.returncode == 0 and "unchanged" in retry.stdout
+    clash = run_cli("log", *base, "outcome=failure", "operator=alice")
+    assert clash.returncode == 2
+    assert clash.stderr.startswith("error: trial: trial 0 of 'ars_ref' already has outcome=success")
+    assert "supersede=true" in clash.stderr and "Traceback" not in clash.stderr
+    fix = run_cli("log", *base, "outcome=failure", "reason=screw 3 loose", "operator=alice", "supersede=true")
+    assert fix.returncode == 0 and "superseding revision 0" in fix.stdout
+    with TrialStore.open(cell) as st:
+        assert [(h.revision, h.record.outcome) for h in st.history("ars_ref", 0)] == [
+            (0, "success"),
+            (1, "failure"),
+        ]
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (
+            ["trial=0", "outcome=partial"],
+            "outcome='partial' is unknown; choose one of: success, failure, timeout",
+        ),
+        (["trial=200", "outcome=success"], "trial: 200 is beyond the planned count"),
+        (["trial=-1", "outcome=success"], "trial: -1 is negative"),
+        (
+            ["trial=1", "outcome=failure", "start=2025-03-01T10:00:05Z", "end=2025-03-01T10:00:00Z"],
+            "end_time: 2025-03-01T10:00:00.000000Z is 5.000 s before start_time",
+        ),
+        (
+            ["trial=1", "outcome=success", 'telemetry={"screws": [{"rotation_s": -1}]}'],
+            "telemetry.screws[0].rotation_s: negative duration",
+        ),
+        (["trial=x", "outcome=success"], "trial='x' is not a valid int"),
+        (["outcome=success"], "missing required key trial="),
+    ],
+)
+def test_log_refuses_invalid_records(cell, args, message, capsys):
+    with pytest.raises(SystemExit) as e:
+        raise SystemExit(main(["log", f"db={cell}", "config=ars_ref", *args]))
+    assert e.value.code == 2
+    assert message in capsys.readouterr().err
+    with TrialStore.open(cell) as st:
+        assert st.count_records() == 0
+
+
+def test_log_creates_the_store_and_session_it_needs(cell, tmp_path, capsys):
+    """The scripting contract works on a fresh file: store and session are created, and said so."""
+    assert main(["log", f"db={cell}", "config=ghost", "trial=0", "outcome=success"]) == 0
+    assert "created a session for 'ghost'" in capsys.readouterr().err
+    fresh = tmp_path / "fresh.db"
+    assert main(["log", f"db={fresh}", "config=a", "trial=0", "outcome=success", "trials=5"]) == 0
+    assert main(["log", f"db={fresh}", "config=a", "trial=5", "outcome=success"]) == 2
+    assert "beyond the planned count of 'a' (5 trials" in capsys.readouterr().err
+    with TrialStore.open(fresh) as st:
+        assert st.session("a").spec.planned_trials == 5 and st.count_records() == 1
+    assert main(["frobnicate"]) == 2
+    assert "known: session, log, status, summary, export" in capsys.readouterr().err
+
+
+def _fill(db):
+    with TrialStore.open(db) as st:
+        for i in range(200):
+            o = "success" if i < 163 else ("timeout" if i < 170 else "failure")
+            st.log_trial(
+                TrialRecord("ars_ref", i, o, "bob", decided_by="telemetry" if o == "timeout" else "operator")
+            )
+        for i in range(204):
+            o = "success" if i < 168 else ("failure" if i < 200 else "aborted")
+            if i < 200:
+                st.log_trial(TrialRecord("ars_outcome", i, o, "bob"))
+
+
+def test_summary_contract(cell, tmp_path):
+    _fill(cell)
+    out = tmp_path / "report"
+    r = run_cli("summary", f"db={cell}", f"out={out}")
+    assert r.returncode == 0, r.stderr
+    assert "Configuration" in r.stdout and "Success (%)" in r.stdout
+    assert "ARS + visual reference" in r.stdout and "81.5" in r.stdout and "84.0 *" in r.stdout
+    assert "p = 0.597" in r.stdout
+    s = json.loads((out / "summary.json").read_text())
+    a, b = s["ars_ref"], s["ars_outcome"]
+    assert (a["n"], a["successes"], a["rate"], a["timeouts"]) == (200, 163, 0.815, 7)
+    assert a["ci_low"] == pytest.approx(0.7554, abs=1e-4) and a["ci_high"] == pytest.approx(0.8627, abs=1e-4)
+    assert (b["n"], b["successes"], b["rate"]) == (200, 168, 0.84)
+    assert round(a["pairwise"]["ars_outcome"], 3) == 0.597
+    csv = pd.read_csv(out / "summary.csv")
+    assert list(csv.config) == ["ars_ref", "ars_outcome"] and list(csv.n) == [200, 200]
+    assert pd.read_parquet(out / "summary.parquet").rate.tolist() == [0.815, 0.84]
+    assert (out / "summary.png").read_bytes()[:4] == b"\x89PNG"
+    assert r"\textbf{84.0}" in (out / "summary.tex").read_text()
+
+
+def test_summary_default_out_is_the_db_folder_and_status_shows_progress(cell, capsys):
+    with TrialStore.open(cell) as st:
+        for i in range(3):
+            st.log_trial(TrialRecord("ars_ref", i, "success", "bob"))
+    assert main(["status", f"db={cell}"]) == 0
+    out = capsys.readouterr().out
+    row = next(line for line in out.splitlines() if line.startswith("ars_ref "))
+    assert " 3 " in row and " 200 " in row and "1.5%" in row
+    assert "success" not in out  # status never shows results (safe beside a blind run)
+    assert main(["summary", f"db={cell}", "plot=false", "configs=ars_ref"]) == 0
+    s = json.loads((cell.parent / "summary.json").read_text())
+    assert [k for k in s if not k.startswith("_")] == ["ars_ref"] and s["ars_ref"]["n"] == 3
+
+
+def test_export_csv_and_parquet_with_history(cell, tmp_path, capsys):
+    tel = {"screws": [{"screw": 0, "rotation_s": 1.2, "peak_torque_nm": 1.9}], "timeout": None}
+    with TrialStore.open(cell) as st:
+        st.log_trial(TrialRecord("ars_ref", 0, "success", "bob", telemetry=tel))
+        st.log_trial(TrialRecord("ars_ref", 0, "failure", "bob", reason="loose"), supersede=True)
+        st.log_trial(TrialRecord("ars_ref", 1, "success", "bob", telemetry=tel))
+    assert main(["export", f"db={cell}", f"out={tmp_path / 't.csv'}"]) == 0
+    cur = pd.read_csv(tmp_path / "t.csv")
+    assert list(zip(cur.trial, cur.outcome, strict=True)) == [(0, "failure"), (1, "success")]
+    assert cur.screw0_rotation_s.tolist()[1] == 1.2
+    assert main(["export", f"db={cell}", f"out={tmp_path / 'h.parquet'}", "history=true"]) == 0
+    hist = pd.read_parquet(tmp_path / "h.parquet")
+    assert hist[["trial", "revision", "current"]].values.tolist() == [
+        [0, 0, False],
+        [0, 1, True],
+        [1, 0, True],
+    ]
+    assert main(["export", f"db={cell}", "out=t.xlsx"]) == 2
+    assert "end the name in .csv or .parquet" in capsys.readouterr().err
