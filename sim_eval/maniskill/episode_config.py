@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim_eval.maniskill.objects import COLOURS, SHAPES, object_name
+from sim_eval.maniskill.objects import COLOURS, SHAPES, ShapeSpec, object_name
 
 # Where objects and the goal may be placed (x range, y range), reachable from above by the Panda.
 PLACEMENT_X = (-0.10, 0.10)
@@ -58,9 +58,11 @@ def _uniform_xy(rng: np.random.Generator) -> np.ndarray:
     return np.array([rng.uniform(*PLACEMENT_X), rng.uniform(*PLACEMENT_Y)])
 
 
-def _pick_identities(rng: np.random.Generator) -> tuple[str, str, str, str]:
+def _pick_identities(
+    rng: np.random.Generator, shapes_by_name: dict[str, ShapeSpec]
+) -> tuple[str, str, str, str]:
     """Target and distractor differ in shape, colour or both, so the instruction names one object."""
-    shapes, colours = sorted(SHAPES), sorted(COLOURS)
+    shapes, colours = sorted(shapes_by_name), sorted(COLOURS)
     t_shape, t_colour = str(rng.choice(shapes)), str(rng.choice(colours))
     mode = rng.integers(3)
     o_shape = t_shape if mode == 0 else str(rng.choice([s for s in shapes if s != t_shape]))
@@ -68,11 +70,15 @@ def _pick_identities(rng: np.random.Generator) -> tuple[str, str, str, str]:
     return t_shape, t_colour, o_shape, o_colour
 
 
-def sample_episode_config(seed: int, max_tries: int = 1000) -> EpisodeConfig:
-    """Draw shapes, colours and positions from ``seed`` (same seed, same episode)."""
-    rng = np.random.default_rng([int(seed), 0xA25])
-    t_shape, t_colour, o_shape, o_colour = _pick_identities(rng)
-    other_clear = GOAL_RADIUS + SHAPES[o_shape].footprint_radius + GOAL_CLEARANCE
+def sample_episode_config(
+    seed: int, max_tries: int = 1000, shapes: dict[str, ShapeSpec] | None = None, stream: int = 0xA25
+) -> EpisodeConfig:
+    """Draw shapes (from ``shapes``, default the demo catalogue), colours and positions from ``seed``
+    (same seed and stream, same episode)."""
+    shapes = SHAPES if shapes is None else shapes
+    rng = np.random.default_rng([int(seed), int(stream)])
+    t_shape, t_colour, o_shape, o_colour = _pick_identities(rng, shapes)
+    other_clear = GOAL_RADIUS + shapes[o_shape].footprint_radius + GOAL_CLEARANCE
     for _ in range(max_tries):
         target, other, goal = _uniform_xy(rng), _uniform_xy(rng), _uniform_xy(rng)
         if (

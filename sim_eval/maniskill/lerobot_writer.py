@@ -50,8 +50,10 @@ def write_dataset(
     image_size: int,
     total: int | None = None,
     progress: bool = True,
+    extra_features: dict[str, dict] | None = None,
 ) -> Path:
-    """(Re)write the dataset at ``root`` from ``records`` (a partial dataset there is deleted first)."""
+    """(Re)write the dataset at ``root`` from ``records`` (a partial dataset there is deleted first);
+    ``extra_features`` are LeRobot feature specs recorded beside the demo data's."""
     import av.logging
     import datasets
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
@@ -66,17 +68,18 @@ def write_dataset(
     root.parent.mkdir(parents=True, exist_ok=True)
     # Streaming encoding feeds frames straight to the encoder instead of writing PNGs first: same
     # videos, about half the write time.
+    features = {**lerobot_features(image_size), **(extra_features or {})}
     ds = LeRobotDataset.create(
         repo_id,
         fps=fps,
-        features=lerobot_features(image_size),
+        features=features,
         root=root,
         use_videos=True,
         streaming_encoding=True,
         video_backend="pyav",  # no system FFmpeg for torchcodec; avoids its import traceback
     )
     rows: list[dict] = []
-    keys = [k for k in lerobot_features(image_size) if k != IMAGE_KEY]
+    keys = [k for k in features if k != IMAGE_KEY]
     bar = tqdm(records, total=total, desc=f"writing {root.name}", unit="ep", disable=not progress)
     for episode_index, record in enumerate(bar):
         arrays, task = record.arrays, record.meta.instruction

@@ -64,6 +64,22 @@ SHAPES: dict[str, ShapeSpec] = {
     )
 }
 
+# The semantic-mismatch benchmark's catalogue (`app:semantic-mismatch-details`): the demo shapes plus a
+# tall cylinder, in the five colours: 25 object types with plain names a VLM can ground ("blue sphere").
+BENCHMARK_SHAPES: dict[str, ShapeSpec] = {
+    **SHAPES,
+    "tall cylinder": ShapeSpec("tall cylinder", "cylinder", (0.016, 0.016, 0.045), 0.0),
+}
+CATALOGUES: dict[str, dict[str, ShapeSpec]] = {"demo": SHAPES, "benchmark": BENCHMARK_SHAPES}
+
+
+def catalogue(name: str) -> dict[str, ShapeSpec]:
+    """The shapes of a named catalogue; an unknown name raises with the known ones."""
+    if name not in CATALOGUES:
+        raise ValueError(f"unknown object catalogue {name!r}; known: {', '.join(sorted(CATALOGUES))}")
+    return CATALOGUES[name]
+
+
 COLOURS: dict[str, Colour] = {
     c.name: c
     for c in (

@@ -31,9 +31,9 @@ from sim_eval.maniskill.objects import (
     GOAL_FILL_RGBA,
     GOAL_RIM_RGBA,
     GOAL_THICKNESS,
-    SHAPES,
     ShapeSpec,
 )
+from sim_eval.maniskill.objects import catalogue as catalogue_shapes
 
 ENV_ID = "ArsPickPlace-v1"
 MAX_EPISODE_STEPS = 200
@@ -111,6 +111,7 @@ class ArsPickPlaceEnv(BaseEnv):
         robot_uids: str = "panda",
         robot_init_qpos_noise: float = 0.02,
         camera_size: int = 128,
+        catalogue: str = "demo",
         **kwargs: Any,
     ) -> None:
         if kwargs.get("num_envs", 1) != 1:
@@ -119,6 +120,7 @@ class ArsPickPlaceEnv(BaseEnv):
             )
         self.robot_init_qpos_noise = robot_init_qpos_noise
         self.camera_size = int(camera_size)
+        self.shapes = catalogue_shapes(catalogue)
         self.episode_config: EpisodeConfig | None = None
         super().__init__(*args, robot_uids=robot_uids, **kwargs)
 
@@ -147,18 +149,18 @@ class ArsPickPlaceEnv(BaseEnv):
         # Two actors per shape (target slot, distractor slot) so any pairing needs no rebuild;
         # colours are set per episode and unused actors are parked on the floor out of view.
         self._shape_actors: dict[tuple[str, int], Actor] = {}
-        for i, (name, spec) in enumerate(sorted(SHAPES.items())):
+        for i, (name, spec) in enumerate(sorted(self.shapes.items())):
             for slot in (0, 1):
                 builder = self.scene.create_actor_builder()
                 _add_shape(builder, spec)
                 builder.initial_pose = sapien.Pose(p=self._park_position(i, slot, spec))
-                actor = builder.build(name=f"{name}_{slot}")
+                actor = builder.build(name=f"{name.replace(' ', '_')}_{slot}")
                 for body in actor._bodies:
                     body.set_angular_damping(spec.angular_damping)
                 self._shape_actors[(name, slot)] = actor
         self.goal_marker = self._build_goal_marker()
-        self.target = self._shape_actors[(sorted(SHAPES)[0], 0)]
-        self.other = self._shape_actors[(sorted(SHAPES)[0], 1)]
+        self.target = self._shape_actors[(sorted(self.shapes)[0], 0)]
+        self.other = self._shape_actors[(sorted(self.shapes)[0], 1)]
 
     def _park_position(self, index: int, slot: int, spec: ShapeSpec) -> list[float]:
         floor_z = -self.table_scene.table_height
@@ -177,16 +179,21 @@ class ArsPickPlaceEnv(BaseEnv):
         return builder.build_kinematic(name="goal_marker")
 
     def _initialize_episode(self, env_idx: torch.Tensor, options: dict) -> None:
-        cfg = sample_episode_config(int(self._episode_seed[0]))
+        cfg = (options or {}).get("episode_config")  # an explicit EpisodeConfig, else from the seed
+        if cfg is None:
+            cfg = sample_episode_config(int(self._episode_seed[0]), shapes=self.shapes)
+        unknown = {cfg.target_shape, cfg.other_shape} - set(self.shapes)
+        if unknown:
+            raise ValueError(f"{ENV_ID}: shapes {sorted(unknown)} are not in this env's catalogue")
         self.episode_config = cfg
         self.table_scene.initialize(env_idx)
-        for i, (name, spec) in enumerate(sorted(SHAPES.items())):
+        for i, (name, spec) in enumerate(sorted(self.shapes.items())):
             for slot in (0, 1):
                 self._shape_actors[(name, slot)].set_pose(sapien.Pose(p=self._park_position(i, slot, spec)))
         self.target = self._shape_actors[(cfg.target_shape, 0)]
         self.other = self._shape_actors[(cfg.other_shape, 1)]
-        self.target_spec = SHAPES[cfg.target_shape]
-        self.other_spec = SHAPES[cfg.other_shape]
+        self.target_spec = self.shapes[cfg.target_shape]
+        self.other_spec = self.shapes[cfg.other_shape]
         _set_colour(self.target, COLOURS[cfg.target_colour].rgba)
         _set_colour(self.other, COLOURS[cfg.other_colour].rgba)
         self.target.set_pose(

@@ -1,0 +1,5 @@
+import sys
+
+from sim_eval.mismatch.evaluate import main
+
+sys.exit(main())
