@@ -159,10 +159,13 @@ class Config:
     vlm: Any = None  # the `vlm` group: an endpoint (ars/vlm/config.py) or sim_oracle; needed by curation=ars*
 
 
+VLM_SCORERS = ("ars", "gvl", "topreward")  # scorers that query the endpoint of the top-level ``vlm`` group
+
+
 def scorer_params(cfg: Any) -> dict[str, Any]:
-    """``curation.scorer.params`` as a plain dict; ARS also gets the top-level ``vlm`` group."""
+    """``curation.scorer.params`` as a plain dict; VLM scorers also get the top-level ``vlm`` group."""
     params = OmegaConf.to_container(cfg.curation.scorer.params, resolve=True)
-    if cfg.curation.scorer.name == "ars":
+    if cfg.curation.scorer.name in VLM_SCORERS:
         params["vlm"] = OmegaConf.to_container(cfg.vlm, resolve=True) if cfg.get("vlm") else None
     return params
 

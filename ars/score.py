@@ -87,7 +87,10 @@ def main(argv: list[str] | None = None) -> int:
         validate(cfg)
         if own.get("dry_run", "false").lower() in ("1", "true", "yes"):
             if cfg.curation.scorer.name != "ars" or (cfg.vlm or {}).get("name") == "sim_oracle":
-                print("dry run: only ARS against a real endpoint spends tokens; nothing to estimate")
+                print(
+                    "dry run: the token estimate covers ARS against a real endpoint only; "
+                    f"nothing to estimate for scorer {cfg.curation.scorer.name!r} here"
+                )
             else:
                 print(estimate(cfg))
             return 0

@@ -2,7 +2,8 @@
 
 It answers ``GET /v1/models`` from a fixed list and ``POST /v1/chat/completions`` by playing a script of
 canned responses in order (text, tool calls, malformed tool-call arguments, 5xx, 429 with Retry-After,
-missing usage, ...), and records every request so tests can assert on what a client sent. Reusable by
+missing usage, token log-probs, ...), and records every request so tests can assert on what a client
+sent. Log-probs and progress values it returns are scripted numbers, not model outputs. Reusable by
 any test that needs an endpoint::
 
     with ScriptedOpenAIServer() as server:
@@ -60,9 +61,12 @@ def completion(
     finish_reason: str | None = None,
     model: str = "test-model",
     delay_s: float = 0.0,
+    logprobs: Sequence[Sequence[tuple[str, float]]] | None = None,
 ) -> Scripted:
     """A chat completion. ``tool_calls``: (name, arguments) pairs; a str argument is sent verbatim (so it
-    can be malformed JSON). ``usage``: (prompt_tokens, completion_tokens), or None to omit the field."""
+    can be malformed JSON). ``usage``: (prompt_tokens, completion_tokens), or None to omit the field.
+    ``logprobs``: per completion token, its (token, log-prob) alternatives most likely first; the first
+    pair is the sampled token. Sent in the OpenAI ``choices[0].logprobs.content`` shape."""
     message: dict[str, Any] = {"role": "assistant", "content": text}
     if reasoning is not None:
         message[reasoning_field] = reasoning
@@ -88,9 +92,41 @@ def completion(
             }
         ],
     }
+    if logprobs is not None:
+        body["choices"][0]["logprobs"] = {"content": [_token_logprobs(alts) for alts in logprobs]}
     if usage is not None:
         body["usage"] = {"prompt_tokens": usage[0], "completion_tokens": usage[1], "total_tokens": sum(usage)}
     return Scripted(200, body, delay_s=delay_s)
+
+
+def _token_logprobs(alternatives: Sequence[tuple[str, float]]) -> dict[str, Any]:
+    def entry(token: str, lp: float) -> dict[str, Any]:
+        return {"token": token, "logprob": lp, "bytes": list(token.encode())}
+
+    token, lp = alternatives[0]
+    return {**entry(token, lp), "top_logprobs": [entry(t, v) for t, v in alternatives]}
+
+
+def image_count(body: dict[str, Any]) -> int:
+    """How many image parts a chat request carries, over all its messages."""
+    n = 0
+    for msg in body.get("messages", []):
+        content = msg.get("content")
+        if isinstance(content, list):
+            n += sum(isinstance(p, dict) and p.get("type") == "image_url" for p in content)
+    return n
+
+
+def request_text(body: dict[str, Any]) -> str:
+    """All text of a chat request's messages, joined with newlines (text parts only, no image data)."""
+    out = []
+    for msg in body.get("messages", []):
+        content = msg.get("content")
+        if isinstance(content, str):
+            out.append(content)
+        elif isinstance(content, list):
+            out += [p["text"] for p in content if isinstance(p, dict) and p.get("type") == "text"]
+    return "\n".join(out)
 
 
 def error(status: int, message: str, *, retry_after: float | str | None = None) -> Scripted:

@@ -22,9 +22,16 @@ def _names(group):
     return sorted(p.stem for p in (CONFIGS / group).glob("*.yaml"))
 
 
+# what a preset's scorer needs before it can be built (an endpoint, an input file)
+NEEDS = {"gvl": ["vlm=qwen36_27b_vllm"], "topreward": ["vlm=qwen36_27b_vllm", "vlm.thinking=false"]}
+
+
 @pytest.mark.parametrize("name", _names("curation"))
-def test_every_curation_preset_composes(name):
-    extra = ["vlm=sim_oracle"] if name.startswith("ars") else []
+def test_every_curation_preset_composes(name, tmp_path):
+    extra = ["vlm=sim_oracle"] if name.startswith("ars") else NEEDS.get(name, [])
+    if name == "external":
+        (tmp_path / "pred.csv").write_text("episode_index,frame_index,progress\n0,0,0.0\n")
+        extra = [f"curation.scorer.params.file={tmp_path / 'pred.csv'}"]
     cfg = _compose([f"curation={name}", *extra])
     validate(cfg)
     assert cfg.curation.name == name
@@ -108,7 +115,7 @@ def test_lerobot_dataset_config_needs_a_root():
         (["curation.horizon=0"], "horizon must be an integer >= 1"),
         (
             ["curation.scorer.name=gpt"],
-            r"curation.scorer.name='gpt' is not valid; choose one of: none, ars, privileged",
+            r"curation.scorer.name='gpt' is not valid; choose one of: none, ars, .*privileged",
         ),
         (["stages=[curate,plot]"], r"stages='plot' is not valid; choose one of: curate, train, evaluate"),
         (["stages=[train]"], "stages without curate need curate.from_run"),

@@ -15,9 +15,31 @@ def _ars(**params: Any) -> Scorer:
     return ArsScorer(**params)
 
 
+def _gvl(**params: Any) -> Scorer:
+    from ars.scorers.gvl import GvlScorer
+
+    return GvlScorer(**params)
+
+
+def _topreward(**params: Any) -> Scorer:
+    from ars.scorers.topreward import TopRewardScorer
+
+    return TopRewardScorer(**params)
+
+
+def _external(**params: Any) -> Scorer:
+    from ars.scorers.external import ExternalScorer
+
+    return ExternalScorer(**params)
+
+
+# VLM-backed scorers are imported on first use (the client pulls in openai).
 SCORERS: dict[str, Callable[..., Scorer]] = {
     "privileged": PrivilegedScorer,
     "ars": _ars,
+    "gvl": _gvl,  # GVL-style single prompt (app:gvl-single-prompt)
+    "topreward": _topreward,  # log P("True") per video prefix
+    "external": _external,  # curves of other reward models from a file (app:output-normalization)
 }
 
 

@@ -2,10 +2,11 @@
 
 Adds, on top of ``openai.AsyncOpenAI``: a cap on requests in flight (``concurrency``), retries with
 exponential backoff and jitter on transport errors and 5xx, the server's Retry-After on 429, immediate
-clear failure on other 4xx, per-agent usage, the per-run token budget, and vLLM options (thinking switch,
-``extra_body``). The API key is read from the environment variable named by ``api_key_env`` and never
-logged; when that variable is unset the placeholder ``EMPTY`` is sent (vLLM accepts any key unless it
-was started with ``--api-key``).
+clear failure on other 4xx, per-agent usage, the per-run token budget, vLLM options (thinking switch,
+``extra_body``) and token log-probs (``top_logprobs``, for scorers that read answer-token probabilities).
+The API key is read from the environment variable named by ``api_key_env`` and never logged; when that
+variable is unset the placeholder ``EMPTY`` is sent (vLLM accepts any key unless it was started with
+``--api-key``).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from ars.vlm.reply import (
     THINK_CLOSE,
     Reply,
     ToolCall,
+    parse_logprobs,
     parse_tool_calls,
     reasoning_of,
     split_inline_reasoning,
@@ -81,13 +83,27 @@ class VLMClient:
         *,
         tool_choice: str | dict[str, Any] | None = None,
         max_tokens: int | None = None,
+        top_logprobs: int | None = None,
+        temperature: float | None = None,
     ) -> Reply:
         """One chat completion. Raises BudgetExceeded (before sending), VLMRequestError, VLMUnavailable,
-        VLMResponseError; never raises on what the model wrote (see ToolCall.error)."""
+        VLMResponseError; never raises on what the model wrote (see ToolCall.error).
+
+        ``max_tokens`` and ``temperature`` override the config's for this query. ``top_logprobs`` (0..20,
+        the OpenAI limit; vLLM caps it at its ``--max-logprobs``) asks for ``logprobs=true`` and that many
+        alternatives per completion token; they come back in ``Reply.logprobs``.
+        """
         if not messages:
             raise ValueError("chat() needs at least one message")
+        if top_logprobs is not None and not (0 <= int(top_logprobs) <= 20):
+            raise ValueError(f"top_logprobs must be in [0, 20] (the OpenAI API limit), got {top_logprobs}")
         estimate = self.estimate_prompt(messages, tools)
         kwargs = self._request(messages, tools, tool_choice, max_tokens)
+        if top_logprobs is not None:
+            kwargs["logprobs"] = True
+            kwargs["top_logprobs"] = int(top_logprobs)
+        if temperature is not None:
+            kwargs["temperature"] = float(temperature)
         self._meter.reserve(estimate, agent)
         start = time.perf_counter()
         try:
@@ -268,6 +284,7 @@ class VLMClient:
             latency_s=latency_s,
             inline_reasoning=inline,
             extra={"model": getattr(resp, "model", None), "id": getattr(resp, "id", None)},
+            logprobs=parse_logprobs(getattr(choice, "logprobs", None)),
         )
 
 

@@ -2,7 +2,8 @@
 
 Malformed tool-call arguments become ``ToolCall.error`` (the harness shows the error to the model and
 lets it retry); reasoning is taken from the server's ``reasoning_content``/``reasoning`` field, or split
-off an inline ``<think>...</think>`` block when the server runs without a reasoning parser.
+off an inline ``<think>...</think>`` block when the server runs without a reasoning parser. Token
+log-probabilities (requested with ``top_logprobs``) are kept per completion token as the server sent them.
 """
 
 from __future__ import annotations
@@ -26,6 +27,19 @@ class ToolCall:
 
 
 @dataclass(frozen=True)
+class TokenLogprob:
+    """One completion token with its natural-log probability and the server's top alternatives.
+
+    ``top``: (token text, log-prob) pairs as listed by the server, most likely first; a list rather than a
+    dict because two token ids can decode to the same text.
+    """
+
+    token: str
+    logprob: float
+    top: tuple[tuple[str, float], ...] = ()
+
+
+@dataclass(frozen=True)
 class Reply:
     """The parsed answer.
 
@@ -43,6 +57,7 @@ class Reply:
     latency_s: float = 0.0  # seconds from the first attempt to the parsed reply, retries included
     inline_reasoning: bool = False  # reasoning was split off the content (no server reasoning parser)
     extra: dict[str, Any] = field(default_factory=dict)  # model name, response id
+    logprobs: tuple[TokenLogprob, ...] | None = None  # per completion token; None when the server sent none
 
 
 def parse_arguments(raw: Any) -> tuple[dict[str, Any] | None, str | None, str]:
@@ -103,3 +118,39 @@ def reasoning_of(message: Any) -> str | None:
         if isinstance(value, str) and value:
             return value
     return None
+
+
+def _get(obj: Any, key: str) -> Any:
+    return obj.get(key) if isinstance(obj, dict) else getattr(obj, key, None)
+
+
+def _logprob(value: Any) -> float | None:
+    """A finite-or--inf float log-prob, or None when the value is not a number <= 0."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return None
+    v = float(value)
+    return v if v <= 0.0 and v == v else None  # v == v drops NaN
+
+
+def parse_logprobs(raw: Any) -> tuple[TokenLogprob, ...] | None:
+    """Token log-probs from a choice's ``logprobs`` field (OpenAI shape ``{"content": [{"token", "logprob",
+    "top_logprobs": [{"token", "logprob"}, ...]}, ...]}``, objects or dicts); never raises.
+
+    Entries without a token text or a numeric log-prob <= 0 are skipped. Returns None when the field is
+    absent or has no ``content`` list (the server ignored the request for log-probs).
+    """
+    content = _get(raw, "content") if raw is not None else None
+    if not isinstance(content, list | tuple):
+        return None
+    out: list[TokenLogprob] = []
+    for entry in content:
+        token, lp = _get(entry, "token"), _logprob(_get(entry, "logprob"))
+        if not isinstance(token, str) or lp is None:
+            continue
+        top: list[tuple[str, float]] = []
+        for alt in _get(entry, "top_logprobs") or []:
+            t, a = _get(alt, "token"), _logprob(_get(alt, "logprob"))
+            if isinstance(t, str) and a is not None:
+                top.append((t, a))
+        out.append(TokenLogprob(token, lp, tuple(top)))
+    return tuple(out)

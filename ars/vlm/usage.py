@@ -85,3 +85,13 @@ def total_usage(snapshot: dict[str, dict[str, int]]) -> dict[str, int]:
     """Sum over agents of a snapshot."""
     keys = ("queries", "prompt_tokens", "completion_tokens", "unreported")
     return {k: sum(a.get(k, 0) for a in snapshot.values()) for k in keys}
+
+
+def add_reply_usage(totals: dict[str, dict[str, int]], agent: str, reply_usage: dict) -> None:
+    """Add one reply's ``Reply.usage`` to per-agent totals in place: an episode's own tally when its
+    client is shared by the episodes of a batch (the client's meter counts them all)."""
+    a = totals.setdefault(agent, AgentUsage().as_dict())
+    a["queries"] += 1
+    a["prompt_tokens"] += int(reply_usage.get("prompt_tokens", 0))
+    a["completion_tokens"] += int(reply_usage.get("completion_tokens", 0))
+    a["unreported"] += 0 if reply_usage.get("reported", True) else 1

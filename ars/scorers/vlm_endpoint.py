@@ -1,0 +1,66 @@
+"""The VLM endpoint(s) a baseline scorer (GVL, TOPReward) talks to, built from the top-level ``vlm``
+config group the way ARS does it: one client per endpoint shared by the episodes of a batch (its
+concurrency cap and token budget hold per endpoint and run), a client of its own for a lone ``score``
+call, and episodes spread over ``vlm.extra_endpoints`` by global episode index.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Any
+
+from ars.trajectory import Trajectory
+from ars.vlm.client import VLMClient
+from ars.vlm.config import VLMConfig
+
+ORACLE = "sim_oracle"
+
+
+class Endpoints:
+    """Validated endpoint configs and their shared clients; ``scorer`` names the scorer in errors."""
+
+    def __init__(self, vlm: dict | None, scorer: str) -> None:
+        if not vlm or not vlm.get("name"):
+            raise ValueError(
+                f"{scorer} needs a VLM endpoint: add vlm=qwen36_27b_vllm (a vLLM server) or "
+                "vlm=openai_compatible (any OpenAI-compatible server)"
+            )
+        if vlm["name"] == ORACLE:
+            raise ValueError(
+                f"{scorer} needs a real VLM endpoint; vlm=sim_oracle is a test double that only plays the "
+                "ARS tool workflow: use vlm=qwen36_27b_vllm or vlm=openai_compatible"
+            )
+        self.name = str(vlm["name"])
+        extra = list(vlm.get("extra_endpoints") or [])
+        fields = {k: v for k, v in vlm.items() if k not in ("name", "extra_endpoints")}
+        self.config = VLMConfig.from_dict(fields)
+        self.configs = [self.config, *(replace(self.config, base_url=str(u)) for u in extra)]
+        self._shared: dict[int, VLMClient] = {}
+
+    def provenance(self) -> dict[str, Any]:
+        """What the server sees and what changes its answers (no API key: only its variable's name)."""
+        return {
+            "name": self.name,
+            **self.config.request_settings(),
+            "extra_endpoints": [c.base_url for c in self.configs[1:]],
+        }
+
+    def client(self, trajectory: Trajectory, shared: bool) -> VLMClient:
+        """The client for this episode: the batch's shared one for its endpoint, or a new one."""
+        i = trajectory.key.index % len(self.configs)
+        if not shared:
+            return VLMClient(self.configs[i])
+        if i not in self._shared:
+            self._shared[i] = VLMClient(self.configs[i])
+        return self._shared[i]
+
+    async def release(self, client: VLMClient) -> None:
+        """Close a client made for one call; shared clients stay open until :meth:`aclose`."""
+        if client not in self._shared.values():
+            await client.aclose()
+
+    async def aclose(self) -> None:
+        """Close the shared clients (``ars.batch`` calls the scorer's ``aclose`` when a batch ends)."""
+        for client in self._shared.values():
+            await client.aclose()
+        self._shared = {}
