@@ -165,6 +165,7 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
             "rollout_failure": sum(o is False for o in outcomes),
         },
     }
+    summary["diagnostics"] = progress_diagnostics(curves, rule.horizon)
     agentic = [scores[k] for k in to_score if k in scores and scores[k].trace]
     if agentic:
         summary["ars_usage"] = usage_table(agentic)
@@ -182,6 +183,31 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     for w in summary["warnings"]:
         log.warning(w)
     return {**summary, "markdown": _markdown(summary, out)}
+
+
+def progress_diagnostics(curves: list, horizon: int) -> dict[str, Any]:
+    """`app:progress-diagnostics` over the scored rollouts (integer points when the scorer has them):
+    the share of candidate chunks with zero increment, and by outcome label the share of non-increasing
+    adjacent intervals on successful trajectories and of increasing ones on failed trajectories (for
+    outcome-conditioned runs the label is the outcome the scorer was told). Fractions, None when empty."""
+    from ars.metrics.diagnostics import outcome_interval_shares, zero_increment_share
+
+    rollouts = [c for c in curves if c.source == "rollout"]
+    dense = {c.episode_index: (c.points if c.points is not None else c.progress) for c in rollouts}
+    labelled = [c for c in rollouts if c.outcome is not None]
+    outcome = {c.episode_index: bool(c.outcome) for c in labelled}
+
+    def frac(share: Any) -> float | None:
+        return share.fraction if share.total else None
+
+    zero = zero_increment_share(dense, horizon)
+    shares = outcome_interval_shares({c.episode_index: dense[c.episode_index] for c in labelled}, outcome)
+    return {
+        "zero_increment_chunks": frac(zero),
+        "candidate_chunks": zero.total,
+        "success_non_increasing_intervals": frac(shares.success_non_increasing),
+        "failure_increasing_intervals": frac(shares.failure_increasing),
+    }
 
 
 def _episode_views(scores, trajs, by_index, folder: Path, n: int) -> list[str]:

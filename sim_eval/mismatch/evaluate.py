@@ -9,12 +9,14 @@ batch machinery of the curate stage (score cache one file per sample, resumable,
 Writes ``out/<label>/predictions.parquet`` (native predictions only: ``pair_id, instruction, frame_index,
 progress`` and ``points``/``scale`` for integer scorers), ``out/<label>/metrics.json``
 (``python -m ars.metrics``), ``out/<label>/curves.png``, and ``out/table.md``/``table.csv`` with every
-scorer evaluated into ``out`` so far, in the layout of `tab:mismatch-main`. Pairs with a failed sample
-are left out of the metrics and counted.
+scorer evaluated into ``out`` so far, in the layout of `tab:mismatch-main`. TOPReward is reported in
+both output conventions (``<label>`` and ``<label>-prob`` or ``-linear``, `app:cmpg`). Pairs with a failed
+sample are left out of the metrics and counted.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import sys
 from pathlib import Path
@@ -148,30 +150,42 @@ def run(cfg: Any, data: Path, out: Path, label: str, size: int | None) -> dict:
         for pid in {s.pair_id for s in samples}
         if all(scores[k].status == "ok" for k, s in by_key.items() if s.pair_id == pid)
     }
-    rows = []
-    for k, s in by_key.items():
-        if s.pair_id in ok_pairs:
-            rows += prediction_rows(s.pair_id, s.instruction, scores[k], trajs[k].n_frames)
-    dest = Path(out) / label
     failed = sorted({s.pair_id for s in samples} - ok_pairs)
-    if not rows:
+    if not ok_pairs:
         raise ValueError(f"every pair has a failed sample ({len(failed)}); see the score cache {cache.dir}")
-    pred_path = atomic.write_parquet(dest / "predictions.parquet", predictions_frame(rows))
-    metrics = evaluate(metrics_table.load(pred_path))
-    metrics.update(
+    ok = {k: s for k, s in by_key.items() if s.pair_id in ok_pairs}
+    facts = dict(
         scorer=c.scorer.name,
         preset=c.name,
         provenance=scorer.provenance(),
-        predictions=str(pred_path),
         failed_pairs=failed,
         benchmark=str(data),
     )
-    atomic.write_json(dest / "metrics.json", metrics)
-    plot_curves(pd.read_parquet(pred_path), dest / "curves.png", f"{label} on {len(ok_pairs)} pairs")
+    views = {label: {k: scores[k] for k in ok}}
+    # TOPReward keeps both output conventions (`app:cmpg`): the other one is reported beside it.
+    extras = [scores[k].extra or {} for k in ok]
+    if all("progress_linear" in e and "progress_prob" in e for e in extras):
+        other = "prob" if extras[0].get("normalization") == "linear" else "linear"
+        views[f"{label}-{other}"] = {
+            k: dataclasses.replace(scores[k], progress=list(scores[k].extra[f"progress_{other}"])) for k in ok
+        }
+    written = {}
+    for name, view in views.items():
+        rows = [
+            r
+            for k, s in ok.items()
+            for r in prediction_rows(s.pair_id, s.instruction, view[k], trajs[k].n_frames)
+        ]
+        dest = Path(out) / name
+        pred_path = atomic.write_parquet(dest / "predictions.parquet", predictions_frame(rows))
+        m = {**evaluate(metrics_table.load(pred_path)), **facts, "predictions": str(pred_path)}
+        atomic.write_json(dest / "metrics.json", m)
+        plot_curves(pd.read_parquet(pred_path), dest / "curves.png", f"{name} on {len(ok_pairs)} pairs")
+        written[name] = m
     md, df = table(out)
     atomic.write_text(Path(out) / "table.md", md + "\n")
     atomic.write_text(Path(out) / "table.csv", df.to_csv(index=False))
-    return metrics
+    return written[label]
 
 
 def main(argv: list[str] | None = None) -> int:

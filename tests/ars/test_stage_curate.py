@@ -22,3 +22,21 @@ def test_failed_rollouts_are_left_out_and_counted(tiny_data, tmp_path, monkeypat
     lines = [json.loads(x) for x in (tmp_path / "run" / "curate" / "scores.jsonl").read_text().splitlines()]
     assert [x["status"] for x in lines] == ["ok", "failed", "ok"]
     assert "Rollouts whose scorer failed (left out): 1" in result["markdown"]
+
+
+def test_progress_diagnostics_of_the_scored_rollouts():
+    """app:progress-diagnostics in the curate summary: zero-increment chunks (H = 2) and, by outcome
+    label, non-increasing intervals on successes and increasing intervals on failures."""
+    import numpy as np
+
+    from ars.curve import Curve
+    from ars.stage_curate import progress_diagnostics
+
+    ok = Curve(0, np.array([0.0, 0.5, 0.5, 0.5, 1.0]), source="rollout", outcome=True)  # chunks 0.5,0,0.5
+    bad = Curve(1, np.array([0.0, 0.2, 0.1, 0.1]), source="rollout", outcome=False)  # chunks 0.1,-0.1
+    demo = Curve(2, np.zeros(5), source="demo", outcome=True)  # demos are not diagnosed
+    d = progress_diagnostics([ok, bad, demo], horizon=2)
+    assert d["candidate_chunks"] == 5 and d["zero_increment_chunks"] == 1 / 5
+    assert d["success_non_increasing_intervals"] == 2 / 4  # 0.5->0.5, 0.5->0.5
+    assert d["failure_increasing_intervals"] == 1 / 3  # 0->0.2
+    assert progress_diagnostics([], 2)["zero_increment_chunks"] is None

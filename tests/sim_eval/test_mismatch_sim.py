@@ -70,3 +70,39 @@ def test_scorers_are_evaluated_into_metrics_and_one_table(bench, tmp_path, capsy
     assert main(["scorer=nope", *common]) == 2
     assert main(["scorer=privileged", f"data={tmp_path / 'none'}", f"out={out}"]) == 2
     assert "python -m sim_eval.mismatch.generate" in capsys.readouterr().err
+
+
+class TwoConventionsTestDouble:
+    """A scripted TEST DOUBLE shaped like TOPReward's output: progress in one convention, both in extra."""
+
+    name, version = "two_conventions_test_double", "1"
+
+    def __init__(self, **params):
+        pass
+
+    def provenance(self):
+        return {"scorer": self.name, "version": self.version}
+
+    def score(self, trajectory):
+        from ars.scorers.base import EpisodeScore
+
+        t = np.linspace(0, 1, trajectory.n_frames)
+        lin, prob = t, t**3
+        extra = {"normalization": "linear", "progress_linear": list(lin), "progress_prob": list(prob)}
+        return EpisodeScore.dense(trajectory.key.index, lin, self.provenance(), extra=extra)
+
+
+def test_both_output_conventions_are_reported(bench, tmp_path, monkeypatch):
+    from ars.scorers import SCORERS
+    from sim_eval.mismatch.evaluate import main
+
+    monkeypatch.setitem(SCORERS, "two_conventions_test_double", TwoConventionsTestDouble)
+    out = tmp_path / "results"
+    args = ["scorer=privileged", "curation.scorer.name=two_conventions_test_double", "label=tr"]
+    args += [f"data={bench}", f"out={out}", f"paths.cache_dir={tmp_path / 'cache'}", "progress_bars=false"]
+    assert main(args) == 0
+    lin = json.loads((out / "tr" / "metrics.json").read_text())
+    prob = json.loads((out / "tr-prob" / "metrics.json").read_text())
+    assert lin["cmpg"] == pytest.approx(0.0) and prob["cmpg"] == pytest.approx(0.0)  # blind to instructions
+    assert lin["cmpg_terms"]["mismatch_peak"] == prob["cmpg_terms"]["mismatch_peak"] == pytest.approx(1.0)
+    assert "| tr-prob |" in (out / "table.md").read_text()
