@@ -16,6 +16,7 @@ and ``out/manifest.json`` last. Seeded and reproducible; each pair is cached as 
 from __future__ import annotations
 
 import json
+import re
 import sys
 import time
 from collections import Counter
@@ -171,7 +172,7 @@ def build(a: dict) -> dict:
     )
     rows = _pair_rows(out, a["size"])
     atomic.write_parquet(out / "pairs.parquet", pd.DataFrame(rows))
-    reasons = Counter(r.split(" within ")[0] for row in rows for r in json.loads(row["rejections"]))
+    reasons = Counter(re.sub(r"\d+\.\d+ m", "d m", r) for row in rows for r in json.loads(row["rejections"]))
     manifest = {
         "settings": key,
         "size": a["size"],
