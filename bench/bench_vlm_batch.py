@@ -15,7 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+# tests/ after the repository: its tests/ars/<name> folders would shadow the ars.<name> packages
+sys.path.append(str(Path(__file__).resolve().parents[1] / "tests"))
 
 from loopback_server import ScriptedOpenAIServer, completion  # noqa: E402
 

@@ -99,5 +99,5 @@ def test_scorer_on_fixture_episodes(tiny_data):
 
 
 def test_unknown_scorer_lists_known_names():
-    with pytest.raises(UnknownScorer, match="known scorers: ars, privileged"):
+    with pytest.raises(UnknownScorer, match="known scorers: ars, external, gvl, privileged, topreward"):
         make_scorer("robometer")

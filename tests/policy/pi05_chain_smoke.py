@@ -11,7 +11,9 @@ import sys
 from pathlib import Path
 
 HERE = Path(__file__).parent
-sys.path[:0] = [str(HERE), str(HERE.parent)]
+# The repository before tests/: tests/ars/<name>/ folders would otherwise shadow ars.<name> packages.
+sys.path[:0] = [str(HERE), str(HERE.parents[1])]
+sys.path.append(str(HERE.parent))
 
 from factories import TASK_A, TASK_B, compose_config, datasets_override, make_dataset  # noqa: E402
 from tiny_pi05 import tiny_pi05_sizes  # noqa: E402
