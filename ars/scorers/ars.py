@@ -76,28 +76,17 @@ class ArsScorer:
 
             self.candidate_scorer = make_scorer(candidate_scorer, **(candidate_params or {}))
         self.candidate_table = CandidateTable(candidate_file) if candidate_file else None
-        self.vlm_config = None
-        self.endpoints: list[Any] = []  # one config per endpoint serving the same model
-        self._shared: dict[int, Any] = {}
+        self.endpoints = None  # the shared endpoint clients; None for the oracle
         if self.vlm["name"] != ORACLE:
-            from dataclasses import replace
+            from ars.scorers.vlm_endpoint import Endpoints
 
-            from ars.vlm.config import VLMConfig
-
-            extra = list(self.vlm.get("extra_endpoints") or [])
-            fields = {k: v for k, v in self.vlm.items() if k not in ("name", "extra_endpoints")}
-            self.vlm_config = VLMConfig.from_dict(fields)
-            self.endpoints = [self.vlm_config, *(replace(self.vlm_config, base_url=str(u)) for u in extra)]
+            self.endpoints = Endpoints(self.vlm, "ARS")
 
     def provenance(self) -> dict[str, Any]:
         vlm = (
             {"name": ORACLE, "model": "sim_oracle (scripted test double, not a VLM)"}
-            if self.vlm_config is None
-            else {
-                "name": self.vlm["name"],
-                **self.vlm_config.request_settings(),
-                "extra_endpoints": [c.base_url for c in self.endpoints[1:]],
-            }
+            if self.endpoints is None
+            else self.endpoints.provenance()
         )
         return {
             "scorer": self.name,
@@ -124,24 +113,16 @@ class ArsScorer:
         """The oracle is per trajectory. A real endpoint's client is shared by the episodes of a batch (its
         concurrency cap and token budget hold per endpoint and run) or, for a lone ``score`` call, made for
         it. With ``vlm.extra_endpoints`` episodes are spread over the endpoints by episode index."""
-        if self.vlm_config is None:
+        if self.endpoints is None:
             from ars.sim_oracle import SimOracleClient
 
             return SimOracleClient(trajectory)
-        from ars.vlm.client import VLMClient
-
-        i = trajectory.key.index % len(self.endpoints)
-        if not shared:
-            return VLMClient(self.endpoints[i])
-        if i not in self._shared:
-            self._shared[i] = VLMClient(self.endpoints[i])
-        return self._shared[i]
+        return self.endpoints.client(trajectory, shared)
 
     async def aclose(self) -> None:
         """Close the batch's shared clients (``ars.batch`` calls this when a batch ends)."""
-        for client in self._shared.values():
-            await client.aclose()
-        self._shared = {}
+        if self.endpoints is not None:
+            await self.endpoints.aclose()
 
     async def ascore(self, trajectory: Trajectory) -> EpisodeScore:
         return await self._run(trajectory, shared=True)
@@ -201,8 +182,10 @@ class ArsScorer:
             last.provenance = self.provenance()
             return last
         finally:
-            if client not in self._shared.values():
+            if self.endpoints is None:
                 await client.aclose()
+            else:
+                await self.endpoints.release(client)
 
     def score(self, trajectory: Trajectory) -> EpisodeScore:
         return asyncio.run(self._run(trajectory))

@@ -20,14 +20,12 @@ from __future__ import annotations
 import asyncio
 from typing import Any
 
-import numpy as np
-
 from ars import baseline_prompts as bp
 from ars.harness.evidence import sample_frames
 from ars.scorers import gvl_prompt as gp
 from ars.scorers.base import EpisodeScore
 from ars.scorers.params import check_int, digest
-from ars.scorers.vlm_endpoint import Endpoints
+from ars.scorers.vlm_endpoint import Endpoints, encode_frames
 from ars.task_hints import load_hints
 from ars.trajectory import Trajectory
 from ars.vlm.usage import add_reply_usage
@@ -101,7 +99,8 @@ class GvlScorer:
         client = self.endpoints.client(trajectory, shared)
         usage: dict[str, dict[str, int]] = {}
         try:
-            images = await asyncio.to_thread(_encode, trajectory, shown, client)
+            parts = await asyncio.to_thread(encode_frames, trajectory, sorted(shown), client)
+            images = [parts[f] for f in shown]  # presentation order
             hints = self.hints.get(trajectory.instruction, "")
             msgs = gp.messages(trajectory.instruction, hints, self.order, images)
             error, text = "", ""
@@ -141,11 +140,3 @@ class GvlScorer:
             provenance=self.provenance(),
             extra={"percent": pct, "presentation": shown, "attempts": attempts, "reply": text[:REPLY_CHARS]},
         )
-
-
-def _encode(trajectory: Trajectory, shown: list[int], client: Any) -> list[dict]:
-    """Image parts of the shown frames in presentation order (decoded once, in time order)."""
-    order = sorted(shown)
-    frames = trajectory.frames_at(np.asarray(order, dtype=np.int64))  # (N, H, W, 3) uint8
-    part = {f: client.image_part(frames[i]) for i, f in enumerate(order)}
-    return [part[f] for f in shown]

@@ -20,14 +20,12 @@ import asyncio
 import math
 from typing import Any
 
-import numpy as np
-
 from ars import baseline_prompts as bp
 from ars.metrics.normalization import TOPREWARD_FLOOR
 from ars.scorers import topreward_plan as tp
 from ars.scorers.base import EpisodeScore
 from ars.scorers.params import check_int, digest
-from ars.scorers.vlm_endpoint import Endpoints
+from ars.scorers.vlm_endpoint import Endpoints, encode_frames
 from ars.task_hints import load_hints
 from ars.trajectory import Trajectory
 from ars.vlm.usage import add_reply_usage
@@ -116,7 +114,7 @@ class TopRewardScorer:
 
         try:
             needed = sorted({f for p in plan for f in p.shown})
-            parts = await asyncio.to_thread(_encode, trajectory, needed, client)
+            parts = await asyncio.to_thread(encode_frames, trajectory, needed, client)
             try:  # the first failure cancels the queries still waiting
                 async with asyncio.TaskGroup() as group:
                     tasks = [group.create_task(one(p)) for p in plan]
@@ -162,9 +160,3 @@ class TopRewardScorer:
                 "frames_shown": [len(p.shown) for p in plan],
             },
         )
-
-
-def _encode(trajectory: Trajectory, frames: list[int], client: Any) -> dict[int, dict]:
-    """{frame: image part}, each frame decoded and encoded once for all prefixes that show it."""
-    arr = trajectory.frames_at(np.asarray(frames, dtype=np.int64))  # (N, H, W, 3) uint8
-    return {f: client.image_part(arr[i]) for i, f in enumerate(frames)}

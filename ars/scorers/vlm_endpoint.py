@@ -1,5 +1,5 @@
-"""The VLM endpoint(s) a baseline scorer (GVL, TOPReward) talks to, built from the top-level ``vlm``
-config group the way ARS does it: one client per endpoint shared by the episodes of a batch (its
+"""The VLM endpoint(s) a scorer (ARS, GVL, TOPReward) talks to, built from the top-level ``vlm`` config
+group: one client per endpoint shared by the episodes of a batch (its
 concurrency cap and token budget hold per endpoint and run), a client of its own for a lone ``score``
 call, and episodes spread over ``vlm.extra_endpoints`` by global episode index.
 """
@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from dataclasses import replace
 from typing import Any
+
+import numpy as np
 
 from ars.trajectory import Trajectory
 from ars.vlm.client import VLMClient
@@ -64,3 +66,9 @@ class Endpoints:
         for client in self._shared.values():
             await client.aclose()
         self._shared = {}
+
+
+def encode_frames(trajectory: Trajectory, frames: list[int], client: Any) -> dict[int, dict]:
+    """{frame: image part} for the given original frame indices, each decoded and encoded once."""
+    arr = trajectory.frames_at(np.asarray(frames, dtype=np.int64))  # (N, H, W, 3) uint8
+    return {f: client.image_part(arr[i]) for i, f in enumerate(frames)}
