@@ -46,6 +46,23 @@ def open_catalog(cfg: Any) -> EpisodeCatalog:
     return EpisodeCatalog(specs, d.camera, OutcomeSpec(o.kind, o.feature, o.table, o.column))
 
 
+def score_configured(cfg: Any, keys: list, open_episode: Any, scorer: Any, cache: ScoreCache) -> dict:
+    """``ars.batch.score_episodes`` with the batch settings of ``cfg.curation`` (retries, concurrency,
+    runs, leases) and ``cfg.progress_bars``; the curate stage and the benchmark evaluations share it."""
+    c = cfg.curation
+    return score_episodes(
+        keys,
+        open_episode,
+        scorer,
+        cache,
+        c.retry_failed,
+        cfg.progress_bars,
+        concurrency=c.concurrency,
+        max_runs=c.max_runs,
+        lease_ttl_s=c.lease_ttl_s,
+    )
+
+
 def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     """Run the stage; returns the stage's report entry (summary fields + ``markdown``)."""
     out = Path(run_dir) / "curate"
@@ -68,17 +85,7 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
         scorer = make_scorer(c.scorer.name, **scorer_params(cfg))
         provenance = scorer.provenance()
         cache = ScoreCache(Path(cfg.paths.cache_dir), provenance)
-        scores = score_episodes(
-            to_score,
-            trajs.__getitem__,
-            scorer,
-            cache,
-            c.retry_failed,
-            cfg.progress_bars,
-            concurrency=c.concurrency,
-            max_runs=c.max_runs,
-            lease_ttl_s=c.lease_ttl_s,
-        )
+        scores = score_configured(cfg, to_score, trajs.__getitem__, scorer, cache)
 
     curves, failed, unscored_demos, unscored_roll, rows, score_log = [], [], [], [], [], []
     scale = None

@@ -19,8 +19,6 @@ rollout is cached as it finishes (``DIR/cache``), so an interrupted collection r
 from __future__ import annotations
 
 import json
-import os
-import shutil
 import sys
 from pathlib import Path
 
@@ -128,28 +126,14 @@ def _collect(job: ev.Job) -> Path:
 
 def write_dataset(cached: list[Path], root: Path, repo_id: str, image_size: int) -> Path:
     """(Re)write the LeRobotDataset at ``root`` from cached rollouts, with the per-episode sidecar."""
-    import av.logging
-    import datasets
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+    from tqdm.auto import tqdm
 
-    os.environ.setdefault("SVT_LOG", "1")
-    datasets.disable_progress_bars()
-    av.logging.set_level(av.logging.ERROR)
-    if root.exists():
-        shutil.rmtree(root)
-    root.parent.mkdir(parents=True, exist_ok=True)
+    from sim_eval.dataset_writer import create_dataset
+
     feats = features(image_size)
-    ds = LeRobotDataset.create(
-        repo_id,
-        fps=FPS,
-        features=feats,
-        root=root,
-        use_videos=True,
-        streaming_encoding=True,
-        video_backend="pyav",
-    )
+    ds = create_dataset(root, repo_id, FPS, feats)
     rows = []
-    for i, path in enumerate(cached):
+    for i, path in enumerate(tqdm(cached, desc=f"writing {root.name}", unit="ep")):
         with np.load(path) as z:
             meta = json.loads(str(z["meta"]))
             arrays = {k: z[k] for k in feats}

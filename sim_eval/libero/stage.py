@@ -31,6 +31,16 @@ def checkpoint_steps(steps: list[int], every: int, which: str) -> list[int]:
     return sorted({s for s in steps if s % every == 0} | {last})
 
 
+def finished_checkpoints(ckdir: Path) -> dict[int, Path]:
+    """{step: pretrained_model folder} of a run's complete checkpoints (``<step>/pretrained_model`` with
+    its config.json; the trainer renames a checkpoint into place only when it is written)."""
+    return {
+        int(p.name): p / "pretrained_model"
+        for p in Path(ckdir).iterdir()
+        if p.name.isdigit() and (p / "pretrained_model" / "config.json").is_file()
+    }
+
+
 def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     from sim_eval.aggregate import plot
     from sim_eval.libero.evaluate import evaluate_checkpoint, parse_tasks
@@ -43,11 +53,7 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     suite, tasks = get_suite(lib.suite), parse_tasks(lib.tasks)
     prepare()
     ckdir = checkpoints_dir(cfg, run_dir)
-    found = {
-        int(p.name): p / "pretrained_model"
-        for p in ckdir.iterdir()
-        if p.name.isdigit() and (p / "pretrained_model" / "config.json").is_file()
-    }
+    found = finished_checkpoints(ckdir)
     method, seed = str(cfg.curation.name), int(cfg.seed)
     out = Path(run_dir) / "evaluate"
     results_root = Path(lib.results) if lib.results else out / "libero"

@@ -49,18 +49,14 @@ def pending(runs: Path, results: Path, every: int) -> list[Pending]:
     """Finished checkpoints without a result file, in (method, seed, step) order: steps that are
     multiples of ``every``, and each run's last finished checkpoint (the final-checkpoint diagnostic;
     while training goes on, that is the newest one so far)."""
-    from sim_eval.libero.stage import checkpoint_steps
+    from sim_eval.libero.stage import checkpoint_steps, finished_checkpoints
 
     out = []
     for ckpts in sorted(Path(runs).glob("**/train/checkpoints")):
         ident = run_identity(ckpts.parent.parent)
         if ident is None:
             continue
-        found = {
-            int(d.name): d / "pretrained_model"
-            for d in ckpts.iterdir()
-            if d.name.isdigit() and (d / "pretrained_model" / "config.json").is_file()
-        }
+        found = finished_checkpoints(ckpts)
         for step in checkpoint_steps(sorted(found), every, "all"):
             p = Pending(ident[0], ident[1], step, found[step])
             if not (p.out(results) / f"step_{step}.json").is_file():

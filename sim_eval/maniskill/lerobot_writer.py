@@ -6,8 +6,6 @@ outcome, instruction, target_object, other_object, seed, faults``.
 
 from __future__ import annotations
 
-import os
-import shutil
 from collections.abc import Iterable
 from dataclasses import asdict
 from pathlib import Path
@@ -54,30 +52,13 @@ def write_dataset(
 ) -> Path:
     """(Re)write the dataset at ``root`` from ``records`` (a partial dataset there is deleted first);
     ``extra_features`` are LeRobot feature specs recorded beside the demo data's."""
-    import av.logging
-    import datasets
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
     from tqdm.auto import tqdm
 
-    os.environ.setdefault("SVT_LOG", "1")  # libsvtav1 prints its whole config per video otherwise
-    datasets.disable_progress_bars()  # one "Map" bar per episode otherwise; ours below covers it
-    av.logging.set_level(av.logging.ERROR)  # and one FFmpeg "second pass" line per video
+    from sim_eval.dataset_writer import create_dataset
+
     root = Path(root)
-    if root.exists():
-        shutil.rmtree(root)
-    root.parent.mkdir(parents=True, exist_ok=True)
-    # Streaming encoding feeds frames straight to the encoder instead of writing PNGs first: same
-    # videos, about half the write time.
     features = {**lerobot_features(image_size), **(extra_features or {})}
-    ds = LeRobotDataset.create(
-        repo_id,
-        fps=fps,
-        features=features,
-        root=root,
-        use_videos=True,
-        streaming_encoding=True,
-        video_backend="pyav",  # no system FFmpeg for torchcodec; avoids its import traceback
-    )
+    ds = create_dataset(root, repo_id, fps, features)
     rows: list[dict] = []
     keys = [k for k in features if k != IMAGE_KEY]
     bar = tqdm(records, total=total, desc=f"writing {root.name}", unit="ep", disable=not progress)

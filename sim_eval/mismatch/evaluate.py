@@ -119,12 +119,12 @@ def plot_curves(pred: pd.DataFrame, path: Path, title: str) -> Path:
 
 
 def run(cfg: Any, data: Path, out: Path, label: str, size: int | None) -> dict:
-    from ars.batch import score_episodes
     from ars.config import scorer_params
     from ars.metrics import table as metrics_table
     from ars.metrics.report import evaluate
     from ars.score_cache import ScoreCache
     from ars.scorers import make_scorer
+    from ars.stage_curate import score_configured
     from sim_eval.mismatch.samples import Benchmark
 
     bench = Benchmark(data)
@@ -134,17 +134,7 @@ def run(cfg: Any, data: Path, out: Path, label: str, size: int | None) -> dict:
     c = cfg.curation
     scorer = make_scorer(c.scorer.name, **scorer_params(cfg))
     cache = ScoreCache(Path(cfg.paths.cache_dir), {**scorer.provenance(), "benchmark": str(data.resolve())})
-    scores = score_episodes(
-        list(by_key),
-        trajs.__getitem__,
-        scorer,
-        cache,
-        c.retry_failed,
-        cfg.progress_bars,
-        concurrency=c.concurrency,
-        max_runs=c.max_runs,
-        lease_ttl_s=c.lease_ttl_s,
-    )
+    scores = score_configured(cfg, list(by_key), trajs.__getitem__, scorer, cache)
     ok_pairs = {
         pid
         for pid in {s.pair_id for s in samples}
