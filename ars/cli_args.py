@@ -79,3 +79,16 @@ def parse_or_exit(argv: list[str], spec: dict[str, Arg], usage: str) -> dict[str
     except ArgError as e:
         print(f"error: {e}\nusage: {usage}", file=sys.stderr)
         sys.exit(2)
+
+
+def split_own(argv: list[str], own_keys: tuple[str, ...]) -> tuple[dict[str, str], list[str]]:
+    """Split ``key=value`` tokens into this CLI's own keys and the rest (Hydra overrides), in order."""
+    own: dict[str, str] = {}
+    rest: list[str] = []
+    for tok in argv:
+        key, sep, value = tok.partition("=")
+        if sep and key in own_keys:
+            own[key] = value
+        else:
+            rest.append(tok)
+    return own, rest

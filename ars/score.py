@@ -17,17 +17,6 @@ import sys
 from pathlib import Path
 
 
-def _split(argv: list[str]) -> tuple[dict[str, str], list[str]]:
-    own, hydra = {}, []
-    for a in argv:
-        key = a.split("=", 1)[0]
-        if key in ("out", "dry_run") and "=" in a:
-            own[key] = a.split("=", 1)[1]
-        else:
-            hydra.append(a)
-    return own, hydra
-
-
 def estimate(cfg) -> str:
     """The dry-run line for an ARS run: episodes x the paper's mean queries per trajectory (24.9 on
     LIBERO-Long, ``tab:ars-agent-usage``), one new image per query, the opening video re-sent."""
@@ -72,9 +61,10 @@ def main(argv: list[str] | None = None) -> int:
     from omegaconf import OmegaConf
 
     from ars import stage_curate
+    from ars.cli_args import split_own
     from ars.config import REPO_ROOT, ConfigError, compose, validate
 
-    own, overrides = _split(list(sys.argv[1:] if argv is None else argv))
+    own, overrides = split_own(list(sys.argv[1:] if argv is None else argv), ("out", "dry_run"))
     try:
         cfg = compose(["stages=[curate]", *overrides])
     except HydraException as e:

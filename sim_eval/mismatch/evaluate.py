@@ -26,17 +26,15 @@ import numpy as np
 import pandas as pd
 
 from ars import atomic
+from ars.cli_args import split_own
 
 OWN_KEYS = ("scorer", "data", "out", "label", "size")
 USAGE = "python -m sim_eval.mismatch scorer=PRESET [vlm=...] [data=DIR] [out=DIR] [label=NAME] [size=N]"
 
 
 def split_args(argv: list[str]) -> tuple[dict[str, str], list[str]]:
-    own, hydra = {}, []
-    for a in argv:
-        key = a.split("=", 1)[0]
-        (own.__setitem__(key, a.split("=", 1)[1]) if key in OWN_KEYS and "=" in a else hydra.append(a))
-    return own, hydra
+    """This CLI's own keys (``OWN_KEYS``) and the Hydra overrides."""
+    return split_own(argv, OWN_KEYS)
 
 
 def prediction_rows(pair_id: int, which: str, score: Any, n_frames: int) -> list[dict]:

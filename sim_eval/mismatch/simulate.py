@@ -72,19 +72,20 @@ def simulate_pair(
         tcp = u.agent.tcp.pose.p[0].cpu().numpy()
         closest[0] = min(closest[0], float(np.linalg.norm(tcp - u.other.pose.p[0].cpu().numpy())))
 
-    def record(action: np.ndarray) -> None:
+    def capture(action: np.ndarray) -> None:
+        """Keep the current state and values with the action about to be applied."""
         watch()
         states.append(u.get_state().clone())
         values.append({**read_frame_values(env), **_extra_values(env, len(states) - 1)})
         values[-1][ACTION_KEY] = np.asarray(action, np.float32)
+
+    def record(action: np.ndarray) -> None:
+        capture(action)
         env.step(np.asarray(action, np.float32))
 
     other_start = u.other.pose.p[0].cpu().numpy().copy()
     PlanRunner(env, record, MAX_ACTIONS).run(benchmark_plan(u.target_spec, u.other_spec))
-    record_final = np.zeros(7, np.float32)
-    watch()
-    states.append(u.get_state().clone())
-    values.append({**read_frame_values(env), **_extra_values(env, len(states) - 1), ACTION_KEY: record_final})
+    capture(np.zeros(7, np.float32))  # the final frame, with a zero action
 
     def tail(action: np.ndarray) -> None:
         watch()
