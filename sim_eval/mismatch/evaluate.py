@@ -133,12 +133,8 @@ def run(cfg: Any, data: Path, out: Path, label: str, size: int | None) -> dict:
     scorer = make_scorer(c.scorer.name, **scorer_params(cfg))
     cache = ScoreCache(Path(cfg.paths.cache_dir), {**scorer.provenance(), "benchmark": str(data.resolve())})
     scores = score_configured(cfg, list(by_key), trajs.__getitem__, scorer, cache)
-    ok_pairs = {
-        pid
-        for pid in {s.pair_id for s in samples}
-        if all(scores[k].status == "ok" for k, s in by_key.items() if s.pair_id == pid)
-    }
-    failed = sorted({s.pair_id for s in samples} - ok_pairs)
+    failed = sorted({s.pair_id for k, s in by_key.items() if scores[k].status != "ok"})
+    ok_pairs = {s.pair_id for s in samples} - set(failed)
     if not ok_pairs:
         raise ValueError(f"every pair has a failed sample ({len(failed)}); see the score cache {cache.dir}")
     ok = {k: s for k, s in by_key.items() if s.pair_id in ok_pairs}
