@@ -76,12 +76,15 @@ class ScorerCfg:
 class CurationCfg:
     name: str = MISSING
     scorer: ScorerCfg = field(default_factory=ScorerCfg)
-    rule: str = "zero"  # none | success_only | zero | stage
+    rule: str = "zero"  # none | success_only | zero | stage | random_keep
     horizon: int = 10
     bins: int = 8
     alpha: float = 0.3
     require_positive: bool = False
     include_tail: bool = False
+    # random_keep rule: "zero" (the zero rule's retained ratio on the same curves) or a number in (0, 1]
+    random_ratio: int | float | str = "zero"
+    random_seed: int | None = None  # random_keep rule: seed of the subset; null: the run's top-level seed
     score_demos: bool = False
     retry_failed: bool = False
     concurrency: int = 1  # episodes scored at once (ARS: requests in flight come from the vlm config too)
@@ -258,7 +261,16 @@ def validate(cfg: Any) -> None:
             raise ConfigError(str(e)) from None
     _choice("curation.rule", c.rule, RULES)
     try:
-        RuleConfig(c.rule, c.horizon, c.bins, c.alpha, c.require_positive, c.include_tail)
+        RuleConfig(
+            c.rule,
+            c.horizon,
+            c.bins,
+            c.alpha,
+            c.require_positive,
+            c.include_tail,
+            random_ratio=c.random_ratio,
+            random_seed=cfg.seed if c.random_seed is None else c.random_seed,
+        )
     except RuleError as e:
         raise ConfigError(f"curation: {e}") from None
     for key in ("concurrency", "max_runs"):

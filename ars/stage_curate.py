@@ -70,7 +70,17 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     for name in OUTPUTS:  # a rerun into the same run directory must not leave an older run's files
         (out / name).unlink(missing_ok=True)
     c = cfg.curation
-    rule = RuleConfig(c.rule, c.horizon, c.bins, c.alpha, c.require_positive, c.include_tail)
+    rule = RuleConfig(
+        c.rule,
+        c.horizon,
+        c.bins,
+        c.alpha,
+        c.require_positive,
+        c.include_tail,
+        random_ratio=c.random_ratio,
+        # null: the run's seed, so a seed sweep of random_keep draws a different subset per seed
+        random_seed=cfg.seed if c.random_seed is None else c.random_seed,
+    )
     ensure_data(cfg, cfg.progress_bars)
     catalog = open_catalog(cfg)
     keys = catalog.keys()

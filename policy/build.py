@@ -4,6 +4,9 @@
 cache (``lerobot/pi05_base``, ``lerobot/pi05_libero_base``), chunk size = H, bf16 and gradient
 checkpointing as options; ``pretrained: null`` starts from random weights. The GPU path.
 
+``mlp_chunk``: a small MLP action-chunk policy (``policy/mlp_chunk``, registered with LeRobot) on robot state
+plus environment state: trains in about a minute on a CPU, for the curation benchmark and the demo.
+
 ``act_small``: LeRobot's ACT at reduced width, no pretrained backbone, on robot state plus environment
 state (object and goal poses), trained from scratch on a CPU. Chunk size = the curation horizon H and
 actions executed per inference (``n_action_steps``) <= H.
@@ -121,6 +124,50 @@ def act_small(
     policy = ACTPolicy(cfg)
     torch_stats = _torch_stats(stats)
     pre, post = make_act_pre_post_processors(cfg, dataset_stats=torch_stats)
+    return Built(policy, pre, post)
+
+
+@register("mlp_chunk")
+def mlp_chunk(
+    horizon: int,
+    dims: dict[str, int],
+    stats: dict,
+    n_action_steps: int | None = None,
+    hidden_dims: list[int] | tuple[int, ...] = (256, 256, 256),
+    dropout: float = 0.0,
+    loss: str = "mse",
+    lr: float = 1e-3,
+    weight_decay: float = 1e-5,
+    device: str = "cpu",
+) -> Built:
+    from lerobot.configs.types import FeatureType, PolicyFeature
+
+    from policy.mlp_chunk.configuration_mlp_chunk import MLPChunkConfig
+    from policy.mlp_chunk.modeling_mlp_chunk import MLPChunkPolicy
+    from policy.mlp_chunk.processor_mlp_chunk import make_mlp_chunk_pre_post_processors
+
+    inputs = {"observation.state": PolicyFeature(FeatureType.STATE, (dims["observation.state"],))}
+    if dims.get("observation.environment_state"):
+        inputs["observation.environment_state"] = PolicyFeature(
+            FeatureType.ENV, (dims["observation.environment_state"],)
+        )
+    try:
+        cfg = MLPChunkConfig(
+            input_features=inputs,
+            output_features={"action": PolicyFeature(FeatureType.ACTION, (dims["action"],))},
+            chunk_size=horizon,
+            n_action_steps=_action_steps(horizon, n_action_steps),
+            hidden_dims=tuple(hidden_dims),
+            dropout=dropout,
+            loss=loss,
+            optimizer_lr=lr,
+            optimizer_weight_decay=weight_decay,
+            device=device,
+        )
+    except ValueError as e:
+        raise PolicyConfigError(f"policy.params for 'mlp_chunk': {e}") from None
+    policy = MLPChunkPolicy(cfg)
+    pre, post = make_mlp_chunk_pre_post_processors(cfg, dataset_stats=_torch_stats(stats))
     return Built(policy, pre, post)
 
 

@@ -179,3 +179,50 @@ def test_launcher_configs_compose(launcher):
         )
     target = cfg.hydra.launcher._target_
     assert ("Joblib" in target) if launcher == "local" else ("Slurm" in target)
+
+
+def test_random_keep_preset_composes_and_validates():
+    from ars.config import compose as ars_compose
+
+    cfg = ars_compose(["curation=random_keep"])
+    validate(cfg)
+    c = cfg.curation
+    assert (c.name, c.scorer.name, dict(c.scorer.params), c.rule) == (
+        "random_keep",
+        "privileged",
+        {},
+        "random_keep",
+    )
+    assert (c.random_ratio, c.random_seed, c.horizon, c.score_demos) == ("zero", None, 10, False)
+    # its ratio is the zero rule's on the curves of curation=privileged: same scorer, horizon and candidates
+    p = ars_compose(["curation=privileged"]).curation
+    assert (p.rule, p.scorer.name, p.horizon, p.include_tail) == (
+        "zero",
+        c.scorer.name,
+        c.horizon,
+        c.include_tail,
+    )
+    cfg = ars_compose(["curation=random_keep", "curation.random_ratio=0.5", "curation.random_seed=7"])
+    validate(cfg)
+    assert (cfg.curation.random_ratio, cfg.curation.random_seed) == (0.5, 7)
+    assert ars_compose(["curation=random_keep", "curation.random_ratio=1"]).curation.random_ratio == 1
+
+
+def test_random_keep_curate_summary_records_the_ratio_and_the_run_seed(tiny_data, tmp_path):
+    import json
+
+    from factories import curate_on_fixture
+
+    _, zero = curate_on_fixture(tiny_data, tmp_path, ["curation=privileged"])
+    _, rand = curate_on_fixture(tiny_data, tmp_path, ["curation=random_keep", "seed=3"])
+    assert (rand["rule"], rand["random_ratio_source"], rand["random_seed"]) == ("random_keep", "zero", 3)
+    assert (
+        rand["rollout_kept"] == zero["rollout_kept"]
+        and rand["rollout_candidates"] == zero["rollout_candidates"]
+    )
+    assert rand["random_ratio"] == rand["retained_ratio"] == zero["retained_ratio"]
+    assert json.loads((tmp_path / "run" / "curate" / "summary.json").read_text())["random_seed"] == 3
+    _, fixed = curate_on_fixture(
+        tiny_data, tmp_path, ["curation=random_keep", "curation.random_ratio=0.5", "curation.random_seed=9"]
+    )
+    assert (fixed["random_ratio_source"], fixed["random_ratio"], fixed["random_seed"]) == ("fixed", 0.5, 9)

@@ -1,8 +1,9 @@
-"""``python -m ars.curation progress=IN.parquet horizon=H rule=zero|stage bins=B alpha=A out=OUT.parquet``
+"""``python -m ars.curation progress=IN.parquet horizon=H rule=zero|stage|random_keep|none ... out=OUT``
 
 Reads a progress table (see :mod:`ars.progress_table`), applies the rule, writes the selection table
 (``episode_index, frame_index, progress, delta, kept, source``) to ``out`` and its summary to
-``<out without .parquet>.summary.json``. Demo rows (``source == "demo"``) are always kept.
+``<out without .parquet>.summary.json``. Demo rows (``source == "demo"``) are always kept. The stage rule
+takes ``bins=``, ``alpha=``, ``require_positive=``; random_keep takes ``random_ratio=`` and ``random_seed=``.
 """
 
 from __future__ import annotations
@@ -26,10 +27,15 @@ SPEC = {
     "alpha": Arg(float, 0.3, "stage rule: fraction kept per bin"),
     "require_positive": Arg(bool, False, "stage rule: also require delta > 0"),
     "include_tail": Arg(bool, False, "also use starts whose t+H passes the last frame"),
+    "random_ratio": Arg(
+        str, "zero", "random_keep rule: 'zero' (the zero rule's retained ratio) or a number in (0, 1]"
+    ),
+    "random_seed": Arg(int, 0, "random_keep rule: seed of the random subset (>= 0)"),
     "scale": Arg(int, 0, "points scale when the file has 'points' but no metadata (0 = from the file)"),
 }
 USAGE = (
-    "python -m ars.curation progress=IN.parquet horizon=H rule=zero|stage [bins=B alpha=A] out=OUT.parquet"
+    "python -m ars.curation progress=IN.parquet horizon=H rule=zero|stage|random_keep|none "
+    "[bins=B alpha=A] [random_ratio=zero|R random_seed=S] out=OUT.parquet"
 )
 
 
@@ -43,6 +49,8 @@ def main(argv: list[str]) -> int:
             alpha=a["alpha"],
             require_positive=a["require_positive"],
             include_tail=a["include_tail"],
+            random_ratio=a["random_ratio"],  # a numeric string is read as the number
+            random_seed=a["random_seed"],
         )
         try:
             df, scale = progress_table.read(Path(a["progress"]))

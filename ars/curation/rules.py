@@ -3,6 +3,8 @@
 For a chunk starting at t with horizon H, Δ_t = p_{t+H} − p_t (`eq:progress-chunk-score`); a rule decides
 I_t ∈ {0, 1} (`eq:progress-chunk-weight`). Rules apply to rollout candidates; demo chunks are always kept.
 When every rollout curve carries integer points, Δ_t, bins and ties are computed in integers.
+``random_keep`` is a control, not a curation rule: it keeps a seeded uniform subset of the candidates, by
+default as large as the zero rule's, so "less data" can be told apart from "better data".
 """
 
 from __future__ import annotations
@@ -15,7 +17,11 @@ import pandas as pd
 
 from ars.curve import Curve
 
-RULES = ("none", "success_only", "zero", "stage")
+RULES = ("none", "success_only", "zero", "stage", "random_keep")
+
+# Second word of the random_keep seed: keeps its draw apart from other streams seeded by the run's seed
+# (the sampler's are [seed, block] with small block numbers).
+RANDOM_KEEP_STREAM = 0x5E1EC7ED
 
 SELECTION_COLUMNS = ["episode_index", "frame_index", "progress", "delta", "kept", "source"]
 
@@ -35,6 +41,9 @@ class RuleConfig:
         alpha: fraction of candidates kept per bin (stage rule), in (0, 1].
         require_positive: stage rule only keeps chunks with Δ_t > 0 as well.
         include_tail: also take starts t with t + H past the last frame (Δ_t then uses the last frame).
+        random_ratio: random_keep rule: "zero" (the retained ratio the zero rule gives on the same curves
+            and horizon) or a number in (0, 1]; a numeric string is read as that number.
+        random_seed: random_keep rule: seed of the subset (an integer >= 0).
     """
 
     name: str = "zero"
@@ -43,6 +52,8 @@ class RuleConfig:
     alpha: float = 0.3
     require_positive: bool = False
     include_tail: bool = False
+    random_ratio: str | float = "zero"
+    random_seed: int = 0
 
     def __post_init__(self) -> None:
         if self.name not in RULES:
@@ -53,6 +64,32 @@ class RuleConfig:
             raise RuleError(f"bins must be an integer >= 1, got {self.bins!r}")
         if not (0.0 < float(self.alpha) <= 1.0):
             raise RuleError(f"alpha must lie in (0, 1], got {self.alpha!r}")
+        object.__setattr__(self, "random_ratio", _random_ratio(self.random_ratio))
+        seed = self.random_seed
+        if not isinstance(seed, int | np.integer) or isinstance(seed, bool) or seed < 0:
+            raise RuleError(
+                f"curation.random_seed must be an integer >= 0 (null: the run's seed), got {seed!r}"
+            )
+        object.__setattr__(self, "random_seed", int(seed))
+
+
+def _random_ratio(value: object) -> str | float:
+    if isinstance(value, str) and value == "zero":
+        return value
+    number = None
+    if isinstance(value, int | float | np.integer | np.floating) and not isinstance(value, bool):
+        number = float(value)
+    elif isinstance(value, str):
+        try:
+            number = float(value)
+        except ValueError:
+            pass
+    if number is None or not (0.0 < number <= 1.0):  # also refuses NaN
+        raise RuleError(
+            "curation.random_ratio must be 'zero' (the retained ratio of the zero rule on the same curves) "
+            f"or a number in (0, 1], got {value!r}"
+        )
+    return number
 
 
 @dataclass(frozen=True)
@@ -193,12 +230,16 @@ def select(
         )
     roll = pd.concat(parts, ignore_index=True) if parts else _empty(extra=True)
     bins_report = None
+    random_report = _random_report(rule, None)
     if len(roll):
         roll = roll.sort_values(["episode_index", "frame_index"], kind="stable").reset_index(drop=True)
         if rule.name == "none":
             roll["kept"] = True
         elif rule.name == "zero":
-            roll["kept"] = roll["_d"].to_numpy() > 0
+            roll["kept"] = _zero_kept(roll)
+        elif rule.name == "random_keep":
+            kept, random_report = _random_keep(roll, rule)
+            roll["kept"] = kept
         elif rule.name == "success_only":
             missing = sorted(set(roll.loc[roll["_outcome"].isna(), "episode_index"]))
             if missing:
@@ -220,9 +261,54 @@ def select(
     )
     table = table.astype({"episode_index": "int64", "frame_index": "int64", "kept": "bool"})
     summary = _summary(
-        roll, table, rule, bins_report, failed_episodes or [], use_points, scale, bool(unscored_rollouts)
+        roll,
+        table,
+        rule,
+        bins_report,
+        failed_episodes or [],
+        use_points,
+        scale,
+        bool(unscored_rollouts),
+        random_report,
     )
     return Selection(table=table[SELECTION_COLUMNS], summary=summary)
+
+
+def _zero_kept(roll: pd.DataFrame) -> np.ndarray:
+    """I_t of the zero rule: Δ_t > 0 (in points when the rollouts have them)."""
+    return roll["_d"].to_numpy() > 0
+
+
+def _random_keep(roll: pd.DataFrame, rule: RuleConfig) -> tuple[np.ndarray, dict]:
+    """A uniform subset of k candidates, without replacement; ``roll`` is in (episode, frame) order.
+
+    k is the zero rule's kept count on the same candidates (ratio "zero"), else round(ratio·n) as
+    :func:`keep_count` rounds. The subset is the first k of a permutation seeded by (random_seed, stream):
+    a pure function of the seed and the candidates, and for one seed a larger ratio keeps a superset.
+    """
+    n = len(roll)
+    if rule.random_ratio == "zero":
+        k = int(_zero_kept(roll).sum())
+        ratio = k / n
+    else:
+        ratio = float(rule.random_ratio)
+        k = keep_count(ratio, n)
+    chosen = np.random.default_rng([rule.random_seed, RANDOM_KEEP_STREAM]).permutation(n)[:k]
+    kept = np.zeros(n, dtype=bool)
+    kept[chosen] = True
+    return kept, _random_report(rule, ratio)
+
+
+def _random_report(rule: RuleConfig, ratio: float | None) -> dict:
+    """Summary keys of random_keep (None for other rules); ratio None: no candidates to take it from."""
+    if rule.name != "random_keep":
+        return {"random_ratio_source": None, "random_ratio": None, "random_seed": None}
+    fixed = rule.random_ratio != "zero"
+    return {
+        "random_ratio_source": "fixed" if fixed else "zero",
+        "random_ratio": float(rule.random_ratio) if fixed else ratio,
+        "random_seed": rule.random_seed,
+    }
 
 
 def _stage(roll: pd.DataFrame, rule: RuleConfig, scale: int | None) -> tuple[np.ndarray, list[dict]]:
@@ -306,6 +392,7 @@ def _summary(
     use_points: bool,
     scale: int | None,
     unscored: bool = False,
+    random_report: dict | None = None,
 ) -> dict:
     n = len(roll)
     kept = int(roll["kept"].sum()) if n else 0
@@ -322,6 +409,7 @@ def _summary(
         "bins": rule.bins if rule.name == "stage" else None,
         "alpha": rule.alpha if rule.name == "stage" else None,
         "require_positive": rule.require_positive if rule.name == "stage" else None,
+        **(random_report or _random_report(rule, None)),
         "include_tail": rule.include_tail,
         "units": f"points/{scale}" if use_points else "float",
         "retained_ratio": (kept / n) if n else None,

@@ -17,7 +17,17 @@ import gymnasium as gym
 import numpy as np
 
 from sim_eval.maniskill import ee_control
-from sim_eval.maniskill.plan import MIN_TCP_Z, Grip, Idle, Move, Segment, Stop, expert_plan, place_height
+from sim_eval.maniskill.plan import (
+    MIN_TCP_Z,
+    Grip,
+    Idle,
+    Move,
+    Segment,
+    Stop,
+    Wait,
+    expert_plan,
+    place_height,
+)
 
 StepFn = Callable[[np.ndarray], None]
 MAX_ACTIONS = 180  # hard cap per episode (the env's time limit is 200)
@@ -70,6 +80,7 @@ class PlanRunner:
         self.max_actions = max_actions
         self.n_actions = 0
         self.gripper = ee_control.GRIPPER_OPEN
+        self.label = ""  # the label of the segment being executed (recorded per frame by the caller)
         u = env.unwrapped
         self._target_spec = u.target_spec
         self._other_spec = u.other_spec
@@ -89,17 +100,19 @@ class PlanRunner:
         for seg in plan:
             if self.exhausted or isinstance(seg, Stop):
                 return
+            self.label = seg.label
             if isinstance(seg, Move):
                 self._move(seg)
             else:
                 self._hold(seg)
 
-    def _hold(self, seg: Grip | Idle) -> None:
+    def _hold(self, seg: Grip | Idle | Wait) -> None:
         s = SceneState.read(self.env)
         hold_pos, yaw = s.tcp_pos.copy(), ee_control.gripper_yaw(s.tcp_quat)
         if isinstance(seg, Grip):
             self.gripper = seg.gripper
-        for _ in range(seg.steps):
+        steps = max(0, seg.until - self.n_actions) if isinstance(seg, Wait) else seg.steps
+        for _ in range(steps):
             if self.exhausted:
                 return
             self._act(self._hold_action(s, hold_pos, yaw))

@@ -68,13 +68,22 @@ class Idle:
 
 
 @dataclass(frozen=True)
+class Wait:
+    """Hold still until the episode has ``until`` control steps (nothing when it already has them): a
+    policy that has given up and waits for the time limit, so failed episodes are not shorter."""
+
+    label: str
+    until: int
+
+
+@dataclass(frozen=True)
 class Stop:
     """End the episode here (the rest of the plan is dropped)."""
 
     label: str = "stop"
 
 
-Segment = Move | Grip | Idle | Stop
+Segment = Move | Grip | Idle | Wait | Stop
 
 
 def pick_segments(label_prefix: str = "") -> list[Segment]:

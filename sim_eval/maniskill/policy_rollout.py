@@ -41,6 +41,8 @@ def load_policy(pretrained: Path) -> tuple[Any, Any, Any]:
 
     from lerobot.policies.factory import get_policy_class, make_pre_post_processors
 
+    import policy.mlp_chunk  # noqa: F401 - registers the project's own LeRobot policy type
+
     kind = json.loads((Path(pretrained) / "config.json").read_text())["type"]
     policy = get_policy_class(kind).from_pretrained(pretrained)
     policy.eval()

@@ -207,3 +207,133 @@ def test_mixed_point_scales_are_refused():
 def test_bad_curves_name_the_episode(values, match):
     with pytest.raises(CurveError, match=match):
         Curve(4, np.array(values, dtype=float))
+
+
+# random_keep: a seeded uniform subset of the rollout candidates, by default as large as the zero rule's.
+
+
+def ten_candidates(ep=0):
+    """11 frames at H=1: 10 candidates, deltas + 0 0 - + 0 + 0 0 + (the zero rule keeps 4)."""
+    return curve(ep, [0.0, 0.1, 0.1, 0.1, 0.05, 0.2, 0.2, 0.3, 0.3, 0.3, 0.4])
+
+
+def kept_pairs(sel):
+    t = sel.table
+    t = t[(t.source == "rollout") & t.kept]
+    return sorted(zip(t.episode_index.tolist(), t.frame_index.tolist(), strict=True))
+
+
+@pytest.mark.parametrize("points", [False, True])
+def test_random_keep_zero_ratio_keeps_as_many_as_the_zero_rule(points):
+    def thousandths(ep, v):
+        return curve(ep, v, points=True) if points else curve(ep, np.asarray(v) / 1000)
+
+    curves = [
+        thousandths(0, [0, 100, 100, 100, 50, 200, 200, 300]),  # H=2 deltas: + 0 - + + + (4 of 6)
+        thousandths(1, [500, 500, 500, 500, 600]),  # 0 0 + (1 of 3)
+    ]
+    zero = select(curves, RuleConfig("zero", horizon=2))
+    rand = select(curves, RuleConfig("random_keep", horizon=2, random_seed=3))
+    assert zero.summary["rollout_kept"] == 5 and zero.summary["rollout_candidates"] == 9
+    assert rand.summary["rollout_kept"] == 5 and rand.summary["rollout_candidates"] == 9
+    assert rand.summary["retained_ratio"] == zero.summary["retained_ratio"] == pytest.approx(5 / 9)
+    assert rand.summary["random_ratio_source"] == "zero"
+    assert rand.summary["random_ratio"] == pytest.approx(5 / 9)
+    assert rand.summary["random_seed"] == 3
+    assert rand.summary["units"] == ("points/1000" if points else "float")
+
+
+def test_random_keep_zero_ratio_counts_increases_in_points():
+    # Float interpolation noise on a flat stretch: in floats Δ > 0 at both starts, in points Δ = 0.
+    c = Curve(0, np.array([0.3, 0.3 + 1e-12, 0.3 + 2e-12]), np.array([300, 300, 300]), 1000)
+    sel = select([c], RuleConfig("random_keep", horizon=1))
+    assert (
+        sel.summary["rollout_kept"] == select([c], RuleConfig("zero", horizon=1)).summary["rollout_kept"] == 0
+    )
+    assert sel.summary["random_ratio"] == 0.0
+
+
+def test_random_keep_fixed_ratio_keeps_exactly_round_ratio_n():
+    half = select([ten_candidates()], RuleConfig("random_keep", horizon=1, random_ratio=0.5))
+    assert half.summary["rollout_kept"] == 5 and half.summary["retained_ratio"] == 0.5
+    assert (half.summary["random_ratio_source"], half.summary["random_ratio"]) == ("fixed", 0.5)
+    every = select([ten_candidates()], RuleConfig("random_keep", horizon=1, random_ratio=1))
+    assert every.summary["rollout_kept"] == 10 and every.summary["random_ratio"] == 1.0
+    # round half up, as the stage rule's keep_count: 0.25 * 10 = 2.5 -> 3
+    assert (
+        select([ten_candidates()], RuleConfig("random_keep", 1, random_ratio=0.25)).summary["rollout_kept"]
+        == 3
+    )
+
+
+def test_random_keep_is_a_pure_function_of_seed_and_candidates():
+    a, b = ten_candidates(0), ten_candidates(1)
+
+    def kept(seed, curves):
+        return kept_pairs(select(curves, RuleConfig("random_keep", 1, random_ratio=0.5, random_seed=seed)))
+
+    assert kept(4, [a, b]) == kept(4, [a, b]) == kept(4, [b, a])  # candidates ordered by (episode, frame)
+    assert len(kept(4, [a, b])) == 10
+    assert len({tuple(kept(s, [a, b])) for s in range(5)}) > 1  # the seed changes the subset
+    # One permutation per seed: a larger ratio keeps a superset.
+    small = set(kept_pairs(select([a, b], RuleConfig("random_keep", 1, random_ratio=0.2, random_seed=4))))
+    assert len(small) == 4 and small <= set(kept(4, [a, b]))
+
+
+def test_random_keep_is_not_the_zero_selection():
+    # Same count as the zero rule, but not chosen by Δ: with these seeds some kept chunk has Δ <= 0.
+    c = ten_candidates()
+    sels = [select([c], RuleConfig("random_keep", 1, random_seed=s)) for s in range(5)]
+    assert all(s.summary["rollout_kept"] == 4 for s in sels)
+    assert any((s.table[s.table.kept].delta <= 0).any() for s in sels)
+
+
+def test_random_keep_keeps_demos_and_leaves_failed_rollouts_out():
+    d = curve(1, [0.5, 0.2, 0.1], source="demo")
+    sel = select(
+        [ten_candidates(0), d],
+        RuleConfig("random_keep", horizon=1, random_ratio=0.1),
+        demo_episodes=[(2, 3)],
+        failed_episodes=[5],
+    )
+    t = sel.table
+    assert t[t.source == "demo"].kept.all() and len(t[t.source == "demo"]) == 5
+    assert sel.summary["rollout_kept"] == 1 and sel.summary["failed_episodes"] == [5]
+    assert 5 not in set(t.episode_index)
+    with pytest.raises(RuleError, match="needs progress"):
+        select([], RuleConfig("random_keep", horizon=1), unscored_rollouts=[(0, 5, True)])
+
+
+def test_random_keep_table_has_progress_and_delta():
+    sel = select([ten_candidates()], RuleConfig("random_keep", horizon=1))
+    zero = select([ten_candidates()], RuleConfig("zero", horizon=1))
+    assert list(sel.table.columns) == list(zero.table.columns)
+    assert np.allclose(sel.table.delta, zero.table.delta) and np.allclose(
+        sel.table.progress, zero.table.progress
+    )
+
+
+def test_random_keep_without_candidates_has_null_ratios():
+    s = select([curve(0, [0.5])], RuleConfig("random_keep", horizon=1)).summary
+    assert s["retained_ratio"] is None and s["random_ratio"] is None and s["random_ratio_source"] == "zero"
+    s = select([curve(0, [0.5])], RuleConfig("random_keep", horizon=1, random_ratio=0.3)).summary
+    assert s["random_ratio"] == 0.3 and s["random_ratio_source"] == "fixed"
+
+
+def test_other_rules_leave_the_random_keys_null():
+    s = select([ten_candidates()], RuleConfig("zero", horizon=1)).summary
+    assert (s["random_ratio_source"], s["random_ratio"], s["random_seed"]) == (None, None, None)
+
+
+@pytest.mark.parametrize("ratio", [0, 0.0, 1.5, -0.2, "half", "", True, float("nan"), None])
+def test_bad_random_ratio_names_the_key(ratio):
+    with pytest.raises(RuleError, match=r"curation.random_ratio must be 'zero' .* or a number in \(0, 1\]"):
+        RuleConfig("random_keep", random_ratio=ratio)
+
+
+def test_random_ratio_accepts_a_numeric_string_and_checks_the_seed():
+    assert RuleConfig("random_keep", random_ratio="0.5").random_ratio == 0.5  # the CLI passes strings
+    assert RuleConfig("random_keep", random_seed=np.int64(7)).random_seed == 7
+    for seed in (-1, 1.5, None, True):
+        with pytest.raises(RuleError, match=r"curation.random_seed must be an integer >= 0"):
+            RuleConfig("random_keep", random_seed=seed)
