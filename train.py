@@ -70,6 +70,8 @@ def main(cfg: DictConfig) -> None:
     from policy.distributed import DistributedError
     from policy.env_state import EnvStateError
     from policy.sampler import SamplerError
+    from sim_eval.maniskill.banks import BankError
+    from sim_eval.maniskill.checkpoint_eval import ResultsError
 
     try:
         validate(cfg)
@@ -97,6 +99,8 @@ def main(cfg: DictConfig) -> None:
         SamplerError,
         DistributedError,
         EnvStateError,
+        BankError,
+        ResultsError,
     ) as e:
         print(f"error: {e}", file=sys.stderr)
         sys.exit(2)

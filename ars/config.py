@@ -48,7 +48,7 @@ class OutcomeCfg:
 
 @dataclass
 class BuildCfg:
-    kind: str = "none"  # none | maniskill_demo (build the embedded data if absent)
+    kind: str = "none"  # none | maniskill_demo (built if absent) | maniskill_benchmark (generated beforehand)
     out: str = ""
     n_demos: int = 20
     n_rollouts: int = 40
@@ -86,6 +86,8 @@ class CurationCfg:
     random_ratio: int | float | str = "zero"
     random_seed: int | None = None  # random_keep rule: seed of the subset; null: the run's top-level seed
     score_demos: bool = False
+    # A method that defines its own training pools (expert_only: {demo: 1, rollout: 0}); null: train.ratio
+    train_ratio: dict[str, float] | None = None
     retry_failed: bool = False
     concurrency: int = 1  # episodes scored at once (ARS: requests in flight come from the vlm config too)
     max_runs: int = 2  # a failed episode is retried on reruns until it has been run this many times
@@ -144,6 +146,8 @@ class EvalCfg:
     n_videos: int = 2  # episodes per checkpoint saved as video
     checkpoints: str = "all"  # all | last
     from_run: str | None = None  # stages=[evaluate]: evaluate <from_run>/train/checkpoints
+    bank: str | None = None  # a bank of held-out states (sim_eval/maniskill/banks.py); null: n_episodes seeds
+    results: str | None = None  # also write <results>/<curation.name>/seed_<seed>/step_<n>.json (aggregate)
 
 
 @dataclass
@@ -249,7 +253,7 @@ def validate(cfg: Any) -> None:
     if len(set(names)) != len(names):
         raise ConfigError(f"dataset.datasets names must be unique, got {names}")
     _choice("dataset.outcome.kind", d.outcome.kind, OUTCOME_KINDS)
-    _choice("dataset.build.kind", d.build.kind, ("none", "maniskill_demo"))
+    _choice("dataset.build.kind", d.build.kind, ("none", "maniskill_demo", "maniskill_benchmark"))
     if d.max_episodes is not None and d.max_episodes < 1:
         raise ConfigError(f"dataset.max_episodes must be >= 1 or null, got {d.max_episodes}")
     c = cfg.curation
@@ -297,10 +301,11 @@ def validate(cfg: Any) -> None:
                 raise ConfigError(f"train.{key} must be >= 1, got {t[key]}")
         if t.mixed_precision is not None:
             _choice("train.mixed_precision", t.mixed_precision, ("no", "bf16", "fp16"))
-        for pool, w in (t.ratio or {}).items():
-            _choice("train.ratio key", pool, ("demo", "rollout"))
-            if w < 0:
-                raise ConfigError(f"train.ratio.{pool} must be >= 0, got {w}")
+        for key, ratio in (("train.ratio", t.ratio), ("curation.train_ratio", c.train_ratio)):
+            for pool, w in (ratio or {}).items():
+                _choice(f"{key} key", pool, ("demo", "rollout"))
+                if w < 0:
+                    raise ConfigError(f"{key}.{pool} must be >= 0, got {w}")
         if "curate" not in stages and not cfg.curate.from_run:
             raise ConfigError("stages without curate need curate.from_run=PATH (an earlier run directory)")
     if "evaluate" in stages:

@@ -106,7 +106,10 @@ class LeRobotEpisodes:
                 video = root / meta.get_video_file_path(ep, vk)
                 if not video.is_file():
                     raise TrajectoryError(f"{key}: video file {video} is missing")
-        if camera not in meta.video_keys:
+        # A dataset recorded without rendering has no video at all: state scorers still read it, a visual
+        # scorer is refused up front (``frameless``), and a frame request names the problem.
+        self.frameless = not meta.video_keys
+        if camera not in meta.video_keys and not self.frameless:
             raise TrajectoryError(
                 f"dataset {spec.name}: camera {camera!r} is not a video feature; available: {meta.video_keys}"
             )
@@ -118,7 +121,7 @@ class LeRobotEpisodes:
             )
         self.ds = LeRobotDataset(spec.repo_id, root=root, video_backend="pyav")
         self.fps = float(meta.fps)
-        h, w = meta.features[camera]["shape"][:2]
+        h, w = (0, 0) if self.frameless else meta.features[camera]["shape"][:2]
         self.size = (int(h), int(w))
         self.episodes = meta.episodes
         self._info_bytes = (root / "meta" / "info.json").read_bytes()
@@ -191,6 +194,8 @@ class LeRobotEpisodes:
         lo, hi = self._rows(local)
         if hi - lo != length:
             raise TrajectoryError(f"{key}: metadata says {length} frames but the data has {hi - lo} rows")
+        if self.frameless:
+            return self._trajectory(key, local, length, self._no_frames(key))
         t0 = float(ep[f"videos/{self.camera}/from_timestamp"])
         t1 = float(ep[f"videos/{self.camera}/to_timestamp"])
         video_frames = int(round((t1 - t0) * self.fps))
@@ -200,6 +205,16 @@ class LeRobotEpisodes:
             )
         path = Path(self.spec.root) / self.ds.meta.get_video_file_path(local, self.camera)
         _probe_video(path, key)
+        return self._trajectory(key, local, length, lambda idx: self._decode(path, t0, idx, key))
+
+    def _no_frames(self, key: EpisodeKey):
+        def refuse(idx: np.ndarray) -> np.ndarray:
+            raise TrajectoryError(f"{key}: {frameless_message(self.spec.name)}")
+
+        return refuse
+
+    def _trajectory(self, key: EpisodeKey, local: int, length: int, frames) -> Trajectory:
+        ep = self.episodes[local]
         tasks = [t for t in (ep["tasks"] or []) if t and str(t).strip()]
         instruction = str(tasks[0]) if tasks else ""
         return Trajectory(
@@ -211,7 +226,7 @@ class LeRobotEpisodes:
             instruction=instruction,
             source=self._source(local),
             outcome=self._outcome(local),
-            _frames=lambda idx: self._decode(path, t0, idx, key),
+            _frames=frames,
             _feature=lambda name: self.feature(local, name),
             fingerprint=self.episode_fingerprint(local),
         )
@@ -288,6 +303,14 @@ def _probe_video(path: Path, key: EpisodeKey) -> None:
     _PROBED[path] = None
 
 
+def frameless_message(dataset: str) -> str:
+    return (
+        f"dataset {dataset} was recorded without rendering (it has no video), and this scorer needs frames. "
+        "Render them (for the curation benchmark: `python -m sim_eval.maniskill.benchmark_data out=DIR "
+        "render=true`, a replay of the cached episodes) or use a state scorer such as curation=privileged"
+    )
+
+
 class EpisodeCatalog:
     """All configured datasets as one list of episodes with global indices."""
 
@@ -306,6 +329,12 @@ class EpisodeCatalog:
 
     def keys(self) -> list[EpisodeKey]:
         return [p.key(i) for p in self.parts for i in range(len(p))]
+
+    def require_frames(self) -> None:
+        """A TrajectoryError naming the first dataset recorded without video (for visual scorers)."""
+        for p in self.parts:
+            if p.frameless:
+                raise TrajectoryError(frameless_message(p.spec.name))
 
     def part(self, key: EpisodeKey) -> LeRobotEpisodes:
         for p in self.parts:

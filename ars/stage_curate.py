@@ -18,7 +18,7 @@ import pandas as pd
 
 from ars import atomic, plots
 from ars.batch import score_episodes
-from ars.config import scorer_params
+from ars.config import VLM_SCORERS, scorer_params
 from ars.curation.rules import RuleConfig, select
 from ars.curve import Curve, densify
 from ars.lerobot_io import DatasetSpec, EpisodeCatalog, OutcomeSpec
@@ -37,6 +37,11 @@ def ensure_data(cfg: Any, progress: bool) -> None:
         from sim_eval.maniskill.generate import build_demo_data
 
         build_demo_data(Path(b.out), b.n_demos, b.n_rollouts, b.seed, b.image_size, progress=progress)
+    elif b.kind == "maniskill_benchmark" and not (Path(b.out) / "manifest.json").is_file():
+        raise FileNotFoundError(
+            f"no benchmark data at {b.out} (no manifest.json): generate it first with "
+            f"`python -m sim_eval.maniskill.benchmark_data out={b.out}` (`make benchmark` does)"
+        )
 
 
 def open_catalog(cfg: Any) -> EpisodeCatalog:
@@ -83,6 +88,8 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     )
     ensure_data(cfg, cfg.progress_bars)
     catalog = open_catalog(cfg)
+    if c.scorer.name in VLM_SCORERS:
+        catalog.require_frames()
     keys = catalog.keys()
     if cfg.dataset.max_episodes:
         keys = [k for k in keys if k.local_index < cfg.dataset.max_episodes]

@@ -56,9 +56,13 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     chunks, dims = _chunks(cfg)
     if p.inputs == "image":
         params = {"camera": cfg.dataset.camera, **params}
+    import torch
+
+    torch.manual_seed(cfg.seed)  # the same initial weights per seed, whichever method and process
     built = build_policy(p.name, cfg.curation.horizon, dims, chunks.stats(), params)
     t = cfg.train
-    ratio = {k: float(v) for k, v in t.ratio.items()}
+    # A method may define its own pools (expert_only trains on the expert pool alone).
+    ratio = {k: float(v) for k, v in (cfg.curation.get("train_ratio") or t.ratio).items()}
     for pool, w in ratio.items():
         if w > 0 and pools.sizes().get(pool, 0) == 0:
             raise PoolError(

@@ -33,57 +33,81 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
         return stage.run(cfg, run_dir)
     from tqdm.auto import tqdm
 
+    from sim_eval.maniskill.checkpoint_eval import (
+        check_results_folder,
+        evaluate_states,
+        layout_result,
+        write_result,
+    )
     from sim_eval.maniskill.features import FPS
-    from sim_eval.maniskill.policy_rollout import eval_seed, load_policy, run_episode
-    from sim_eval.maniskill.scene import make_env
 
     e = cfg.eval
     out = Path(run_dir) / "evaluate"
     ckpts = sorted(p for p in checkpoints_dir(cfg, run_dir).iterdir() if p.is_dir() and p.name.isdigit())
     if e.checkpoints == "last":
         ckpts = ckpts[-1:]
+    states, bank = eval_states(cfg)
+    settings = result_settings(cfg, bank)
+    extra = {
+        "retained": _retained(cfg, run_dir),
+        "bank": bank.name if bank else None,
+        "run_dir": str(run_dir),
+    }
     env = None
     results = []
-    bar = tqdm(total=len(ckpts) * e.n_episodes, desc="evaluating", unit="ep", disable=not cfg.progress_bars)
+    total = len(ckpts) * len(states)
+    bar = tqdm(
+        total=total, desc="evaluating", unit="ep", disable=not cfg.progress_bars, mininterval=_interval()
+    )
     for ckpt in ckpts:
         step = int(ckpt.name)
         path = out / "results" / f"{ckpt.name}.json"
-        if path.is_file():
+        layout = _layout_path(cfg, step)
+        if path.is_file() and (layout is None or check_results_folder(layout, settings)):
             results.append(json.loads(path.read_text()))
-            bar.update(e.n_episodes)
+            bar.update(len(states))
             continue
         if env is None:
+            from sim_eval.maniskill.scene import make_env
+
             env = make_env(cfg.dataset.build.image_size)
-        policy, pre, post = load_policy(ckpt / "pretrained_model")
-        episodes = []
-        for i in range(e.n_episodes):
-            seed = eval_seed(e.seed, i)
-            video = out / "videos" / f"{ckpt.name}_ep{i}.mp4" if i < e.n_videos else None
-            ok, steps = run_episode(
-                env,
-                policy,
-                pre,
-                post,
-                seed,
-                cfg.policy.state_key,
-                list(cfg.policy.env_state_keys),
-                e.max_steps,
-                video,
-                FPS,
-            )
-            episodes.append(
-                {
-                    "index": i,
-                    "seed": seed,
-                    "success": ok,
-                    "steps": steps,
-                    "video": str(video) if video else None,
-                }
-            )
+        videos = {i: out / "videos" / f"{ckpt.name}_ep{i}.mp4" for i, _ in states[: e.n_videos]}
+        ok = [0]
+
+        def tick(ep: dict, ok: list = ok, step: int = step) -> None:
+            ok[0] += ep["success"]
             bar.update(1)
-            bar.set_postfix(step=step, ok=sum(x["success"] for x in episodes))
-        result = {**summarize(episodes, step), "checkpoint": str(ckpt), "episodes_detail": episodes}
+            bar.set_postfix(step=step, ok=ok[0])
+
+        bar.update(sum(1 for _ in _done(out, ckpt.name, states)))
+        episodes, timing = evaluate_states(
+            env,
+            ckpt / "pretrained_model",
+            states,
+            out / "episodes" / f"{ckpt.name}.jsonl",
+            cfg.policy.state_key,
+            list(cfg.policy.env_state_keys),
+            e.max_steps,
+            videos,
+            FPS,
+            tick,
+        )
+        detail = [{**ep, "index": k} for k, ep in enumerate(episodes)]
+        result = {
+            **summarize(detail, step),
+            "checkpoint": str(ckpt),
+            "episodes_detail": detail,
+            "timing": timing,
+            "settings": settings,
+        }
         atomic.write_json(path, result)
+        if layout is not None:
+            check_results_folder(layout, settings)
+            method = cfg.curation.name
+            write_result(
+                layout,
+                layout_result(method, cfg.seed, step, episodes, settings, {**extra, "timing": timing}),
+            )
         results.append(result)
     bar.close()
     if env is not None:
@@ -102,7 +126,8 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
             {k: r[k] for k in ("step", "episodes", "successes", "success_rate")} for r in results
         ],
         "best": {k: best[k] for k in ("step", "success_rate", "checkpoint")} if best else None,
-        "n_episodes": e.n_episodes,
+        "n_episodes": len(states),
+        "bank": {"name": bank.name, "hash": bank.hash, "states": len(bank)} if bank else None,
         "max_steps": e.max_steps,
         "seed": e.seed,
         "videos": sorted(str(p) for p in (out / "videos").glob("*.mp4")) if (out / "videos").is_dir() else [],
@@ -110,6 +135,65 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     }
     atomic.write_json(out / "summary.json", summary)
     return {**summary, "markdown": _markdown(summary, out)}
+
+
+def eval_states(cfg: Any) -> tuple[list[tuple[int, int]], Any]:
+    """(state id, reset seed) pairs to evaluate on, and the bank they come from (None: eval seeds)."""
+    from sim_eval.maniskill.policy_rollout import eval_seed
+
+    e = cfg.eval
+    if not e.bank:
+        return [(i, eval_seed(e.seed, i)) for i in range(e.n_episodes)], None
+    from sim_eval.maniskill import banks
+    from sim_eval.maniskill.benchmark_data import GENERATOR_VERSION
+
+    bank = banks.load_bank(Path(e.bank), banks.scene_settings(GENERATOR_VERSION))
+    return list(zip(bank.ids, bank.seeds, strict=True)), bank
+
+
+def result_settings(cfg: Any, bank: Any) -> dict:
+    """What a result depends on besides method, seed and step: results that differ here must not mix."""
+    from omegaconf import OmegaConf
+
+    manifest = Path(cfg.dataset.build.out or ".") / "manifest.json"
+    data = json.loads(manifest.read_text()).get("fingerprint") if manifest.is_file() else None
+    return {
+        "dataset": cfg.dataset.name,
+        "data": data,
+        "bank": bank.hash if bank else f"eval_seed:{cfg.eval.seed}:{cfg.eval.n_episodes}",
+        "max_steps": int(cfg.eval.max_steps),
+        "policy": cfg.policy.name,
+        "policy_params": OmegaConf.to_container(cfg.policy.params, resolve=True),
+        "train_steps": int(cfg.train.steps),
+        "batch_size": int(cfg.train.batch_size),
+        "horizon": int(cfg.curation.horizon),
+    }
+
+
+def _retained(cfg: Any, run_dir: Path) -> float | None:
+    src = Path(cfg.curate.from_run) if cfg.curate.from_run else Path(run_dir)
+    path = src / "curate" / "summary.json"
+    return json.loads(path.read_text()).get("retained_ratio") if path.is_file() else None
+
+
+def _layout_path(cfg: Any, step: int) -> Path | None:
+    """``<eval.results>/<curation.name>/seed_<seed>/step_<n>.json``, or None when eval.results is unset."""
+    if not cfg.eval.results:
+        return None
+    return Path(cfg.eval.results) / cfg.curation.name / f"seed_{cfg.seed}" / f"step_{step}.json"
+
+
+def _done(out: Path, name: str, states: list[tuple[int, int]]) -> list[int]:
+    from sim_eval.maniskill.checkpoint_eval import finished_episodes
+
+    done = finished_episodes(out / "episodes" / f"{name}.jsonl")
+    return [i for i, _ in states if i in done]
+
+
+def _interval() -> float:
+    import sys
+
+    return 0.1 if sys.stderr.isatty() else 5.0
 
 
 def _plot(table: Any, path: Path) -> str:
@@ -131,9 +215,13 @@ def _plot(table: Any, path: Path) -> str:
 
 
 def _markdown(s: dict[str, Any], out: Path) -> str:
+    where = (
+        f"bank `{s['bank']['name']}` ({s['bank']['hash']})"
+        if s.get("bank")
+        else f"evaluation seed {s['seed']}"
+    )
     lines = [
-        f"{s['n_episodes']} episodes per checkpoint (evaluation seed {s['seed']}, at most {s['max_steps']} "
-        "control steps).",
+        f"{s['n_episodes']} episodes per checkpoint ({where}, at most {s['max_steps']} control steps).",
         "",
         "| step | episodes | successes | success rate |",
         "|---|---|---|---|",

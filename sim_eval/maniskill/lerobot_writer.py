@@ -45,19 +45,22 @@ def write_dataset(
     root: Path,
     repo_id: str,
     fps: int,
-    image_size: int,
+    image_size: int | None,
     total: int | None = None,
     progress: bool = True,
     extra_features: dict[str, dict] | None = None,
 ) -> Path:
     """(Re)write the dataset at ``root`` from ``records`` (a partial dataset there is deleted first);
-    ``extra_features`` are LeRobot feature specs recorded beside the demo data's."""
+    ``extra_features`` are LeRobot feature specs recorded beside the demo data's. ``image_size`` None:
+    episodes simulated without rendering, written without the camera video."""
     from tqdm.auto import tqdm
 
     from sim_eval.dataset_writer import create_dataset
 
     root = Path(root)
-    features = {**lerobot_features(image_size), **(extra_features or {})}
+    features = {**lerobot_features(image_size or 32), **(extra_features or {})}
+    if image_size is None:
+        del features[IMAGE_KEY]
     ds = create_dataset(root, repo_id, fps, features)
     rows: list[dict] = []
     keys = [k for k in features if k != IMAGE_KEY]
@@ -66,7 +69,8 @@ def write_dataset(
         arrays, task = record.arrays, record.meta.instruction
         for k in range(record.num_frames):
             frame = {key: arrays[key][k] for key in keys}
-            frame[IMAGE_KEY] = arrays[IMAGE_KEY][k]
+            if image_size is not None:
+                frame[IMAGE_KEY] = arrays[IMAGE_KEY][k]
             frame["task"] = task
             ds.add_frame(frame)
         ds.save_episode()

@@ -1,0 +1,22 @@
+# The curation benchmark's data (issue 12, `sec:bc` at CPU scale): behaviour rollouts of mixed quality from
+# sim_eval/maniskill/fault_mix.py and a pool of clean expert episodes (the expert-only reference row), simulated
+# without rendering. Generated beforehand, never inside a stage:
+#   python -m sim_eval.maniskill.benchmark_data out=data/benchmark      (make benchmark does it)
+name: maniskill_benchmark
+camera: observation.images.main   # present only after `benchmark_data ... render=true`
+datasets:
+  - name: benchmark_rollouts
+    repo_id: ars_learn/benchmark_rollouts
+    root: ${paths.data_dir}/benchmark/rollouts
+    source: rollout
+  - name: benchmark_experts
+    repo_id: ars_learn/benchmark_experts
+    root: ${paths.data_dir}/benchmark/experts
+    source: demo
+outcome:
+  kind: feature
+  feature: next.success
+build:
+  kind: maniskill_benchmark   # refuses to start (with the command to run) when the data is missing
+  out: ${paths.data_dir}/benchmark
+  image_size: 64

@@ -1,0 +1,135 @@
+"""The curation benchmark in one command (``make benchmark``): data, the method x seed grid, the report.
+
+    python -m sim_eval.benchmark [out=outputs/benchmark] [methods=vanilla,...] [seeds=0,1,2] [bank=test]
+        [rollouts=300 experts=300 dev=30 test=50] [launcher=local] [HYDRA_OVERRIDE ...]
+
+1. generates (or reuses) the data under ``<paths.data_dir>/benchmark`` (``maniskill.benchmark_data``);
+2. runs ``python train.py -m experiment=maniskill_curation curation=<methods> seed=<seeds>`` (Hydra's joblib
+   launcher: two jobs at once on one machine; ``launcher=slurm`` for a cluster) for the method x seed pairs
+   whose final result is missing, so a rerun after a crash resumes and a rerun of a finished grid only
+   re-aggregates; each job resumes its own curate/train/evaluate work under ``<out>/runs``;
+3. writes the report (``sim_eval.benchmark_report``) under ``out`` (``bank=dev``: under ``out/dev``).
+Other ``key=value`` tokens are passed to every job as Hydra overrides (e.g. ``train.steps=2000`` for a
+quick look); results made with other settings are refused rather than mixed.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from ars.cli_args import Arg, ArgError, parse, split_own
+from sim_eval.benchmark_report import METHODS
+
+OWN = {
+    "out": Arg(str, "outputs/benchmark", "where runs/, results/ and the report go"),
+    "methods": Arg(str, ",".join(METHODS), "comma-separated methods (curation presets)"),
+    "seeds": Arg(str, "0,1,2", "comma-separated training seeds"),
+    "bank": Arg(str, "test", "evaluation bank: dev (design iterations) or test (the frozen configuration)"),
+    "rollouts": Arg(int, 300, "behaviour rollouts"),
+    "experts": Arg(int, 300, "expert episodes"),
+    "dev": Arg(int, 30, "dev bank states"),
+    "test": Arg(int, 50, "test bank states"),
+    "launcher": Arg(str, "local", "Hydra launcher: local (joblib, 2 jobs) or slurm"),
+}
+
+
+def expected_steps(steps: int, save_every: int) -> list[int]:
+    """Checkpoint steps a run writes (multiples of save_every, and the last step)."""
+    return sorted({*range(save_every, steps + 1, save_every), steps})
+
+
+def missing_jobs(
+    results: Path, methods: list[str], seeds: list[int], steps: list[int]
+) -> list[tuple[str, int]]:
+    return [
+        (m, s)
+        for m in methods
+        for s in seeds
+        if not all((results / m / f"seed_{s}" / f"step_{t}.json").is_file() for t in steps)
+    ]
+
+
+def groups(jobs: list[tuple[str, int]]) -> list[tuple[list[str], list[int]]]:
+    """Jobs as few (methods, seeds) grids as the missing pairs allow (one Hydra multirun each)."""
+    by_method: dict[str, list[int]] = {}
+    for m, s in jobs:
+        by_method.setdefault(m, []).append(s)
+    grids: dict[tuple[int, ...], list[str]] = {}
+    for m, ss in by_method.items():
+        grids.setdefault(tuple(ss), []).append(m)
+    return [(ms, list(ss)) for ss, ms in grids.items()]
+
+
+def _ints(raw: str, key: str) -> list[int]:
+    try:
+        out = [int(x) for x in raw.split(",") if x.strip()]
+    except ValueError:
+        raise ArgError(f"{key}={raw!r}: use comma-separated integers, e.g. {key}=0,1,2") from None
+    if not out or any(x < 0 for x in out):
+        raise ArgError(f"{key}={raw!r}: need at least one non-negative integer")
+    return out
+
+
+def main(argv: list[str]) -> int:
+    own_raw, overrides = split_own(argv, tuple(OWN))
+    try:
+        a = parse([f"{k}={v}" for k, v in own_raw.items()], OWN)
+        methods = [m for m in a["methods"].split(",") if m]
+        unknown = sorted(set(methods) - set(METHODS))
+        if unknown or not methods:
+            raise ArgError(f"methods: unknown {unknown or methods}; known methods: {', '.join(METHODS)}")
+        seeds = _ints(a["seeds"], "seeds")
+        if a["bank"] not in ("dev", "test"):
+            raise ArgError(f"bank={a['bank']!r}: choose dev or test")
+        if a["launcher"] not in ("local", "slurm"):
+            raise ArgError(f"launcher={a['launcher']!r}: choose local or slurm")
+        bad = [o for o in overrides if "=" not in o]
+        if bad:
+            raise ArgError(f"argument(s) {bad} are not key=value; own keys: {', '.join(OWN)}")
+    except ArgError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    from ars.config import compose
+    from sim_eval.maniskill.benchmark_data import BenchmarkArgs, build
+
+    cfg = compose(["experiment=maniskill_curation", *overrides])
+    data = Path(cfg.dataset.build.out)
+    out = Path(a["out"])
+    t0 = time.perf_counter()
+    sizes = {k: a[k] for k in ("rollouts", "experts", "dev", "test")}
+    build(BenchmarkArgs(out=data, seed=0, progress=sys.stderr.isatty(), **sizes))
+    t_data = time.perf_counter() - t0
+    root = out if a["bank"] == "test" else out / "dev"  # dev-bank design runs never mix with the test's
+    results = root / "results"
+    steps = expected_steps(int(cfg.train.steps), int(cfg.train.save_every))
+    todo = missing_jobs(results, methods, seeds, steps)
+    print(f"benchmark: data ready in {t_data:.0f} s; {len(todo)} of {len(methods) * len(seeds)} jobs to run")
+    for ms, ss in groups(todo):
+        cmd = [
+            sys.executable,
+            str(Path(__file__).resolve().parents[1] / "train.py"),
+            "-m",
+            "experiment=maniskill_curation",
+            f"curation={','.join(ms)}",
+            f"seed={','.join(map(str, ss))}",
+            f"hydra/launcher={a['launcher']}",
+            f"hydra.sweep.dir={root / 'runs'}",
+            f"eval.bank={data / 'banks' / (a['bank'] + '.json')}",
+            f"eval.results={results}",
+            "progress_bars=false",
+            *overrides,
+        ]
+        print("benchmark: " + " ".join(cmd[1:]), flush=True)
+        if subprocess.run(cmd).returncode != 0:
+            print("error: a benchmark job failed (see its output above); rerun to resume", file=sys.stderr)
+            return 1
+    from sim_eval import benchmark_report
+
+    return benchmark_report.main([f"results={results}", f"data={data}", f"out={root}"])
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

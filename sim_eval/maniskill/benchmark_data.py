@@ -1,0 +1,325 @@
+"""Data of the curation benchmark, generated before any stage runs: behaviour rollouts, the expert
+reference pool and the two evaluation banks.
+
+    python -m sim_eval.maniskill.benchmark_data out=data/benchmark [rollouts=300 experts=300 dev=30 test=50
+        seed=0 render=false image_size=64]
+
+Episodes are simulated without rendering (state-only policies and the privileged scorer need no pixels);
+``render=true`` is the separate, optional step that replays each cached episode with the camera on (the
+episode is bit-identical: it is re-simulated from its seed and plan and checked against the cache) and
+rewrites the datasets with a video feature, for a visual scorer or a report video. Whether frames were
+rendered is part of the manifest's fingerprint and of the datasets' info (so of every score-cache key).
+
+Layout under ``out``: ``rollouts/`` and ``experts/`` (LeRobotDataset v3 with ``ars_episodes.parquet``;
+``rollouts/benchmark_episodes.parquet`` has per episode the scenario, outcome, length and fault
+intervals), ``banks/dev.json`` and ``banks/test.json``, ``.episodes/`` (the resumable per-episode cache)
+and ``manifest.json`` (written last; when it matches the request nothing is redone).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import shutil
+import sys
+import time
+from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ars import atomic
+from ars.cli_args import Arg, ArgError, parse
+from sim_eval.maniskill import banks
+from sim_eval.maniskill.fault_mix import (
+    DEFAULT_WEIGHTS,
+    WAIT_UNTIL,
+    bad_chunk_mask,
+    fault_intervals,
+    sample_scenario,
+    scenario_segments,
+)
+
+GENERATOR_VERSION = 1  # bump when the scene, the expert, the mix or the recording change what is produced
+MANIFEST = "manifest.json"
+EPISODES_TABLE = "benchmark_episodes.parquet"
+KINDS = {
+    "rollout": ("rollouts", "ars_learn/benchmark_rollouts"),
+    "expert": ("experts", "ars_learn/benchmark_experts"),
+}
+_SOURCE = {"rollout": "rollout", "expert": "demo"}
+_MIX_STREAM = 0xB3
+HORIZON = 10  # the chunk horizon the manifest's bad-chunk share is counted at
+
+
+@dataclass(frozen=True)
+class BenchmarkArgs:
+    out: Path
+    rollouts: int = 300
+    experts: int = 300
+    dev: int = 30
+    test: int = 50
+    seed: int = 0
+    render: bool = False
+    image_size: int = 64
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        for key in ("rollouts", "experts", "dev", "test"):
+            if getattr(self, key) < 1:
+                raise ArgError(f"{key}={getattr(self, key)}: must be at least 1")
+        if self.seed < 0:
+            raise ArgError(f"seed={self.seed}: must be a non-negative integer")
+        if not (32 <= self.image_size <= 512) or self.image_size % 2:
+            raise ArgError(f"image_size={self.image_size}: must be an even number of pixels in [32, 512]")
+
+
+SPEC = {
+    "out": Arg(str, help="output folder, e.g. out=data/benchmark"),
+    "rollouts": Arg(int, 300, "behaviour rollouts (the mixed-quality data curation judges)"),
+    "experts": Arg(int, 300, "clean expert episodes (the expert-only reference row)"),
+    "dev": Arg(int, 30, "states in the dev bank (design iterations)"),
+    "test": Arg(int, 50, "states in the test bank (the frozen configuration's evaluation)"),
+    "seed": Arg(int, 0, "base seed"),
+    "render": Arg(bool, False, "also render the camera (a separate pass over the cached episodes)"),
+    "image_size": Arg(int, 64, "camera resolution when rendering (square, pixels)"),
+    "progress": Arg(bool, True, "show progress bars"),
+}
+
+
+def params(a: BenchmarkArgs) -> dict:
+    mix = {"weights": DEFAULT_WEIGHTS, "wait_until": list(WAIT_UNTIL)}
+    return {
+        "generator_version": GENERATOR_VERSION,
+        "rollouts": a.rollouts,
+        "experts": a.experts,
+        "dev": a.dev,
+        "test": a.test,
+        "seed": a.seed,
+        "mix": mix,
+        "rendered": a.render,
+        "image_size": a.image_size if a.render else None,
+    }
+
+
+def fingerprint(p: dict) -> str:
+    return hashlib.sha256(json.dumps(p, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def episode_seed(seed: int, kind: str, index: int) -> int:
+    from sim_eval.maniskill.rollout import episode_seed as seed_of
+
+    return seed_of(seed, _SOURCE[kind], index)
+
+
+def plan_for(kind: str, ep_seed: int):
+    """(make_plan, faults label) of an episode: the expert for ``expert``, a drawn scenario otherwise."""
+    from sim_eval.maniskill.plan import expert_plan
+
+    if kind == "expert":
+        return (lambda cfg: expert_plan()), ""
+    plan = sample_scenario(np.random.default_rng([ep_seed, _MIX_STREAM]), DEFAULT_WEIGHTS, WAIT_UNTIL)
+    return (lambda cfg: scenario_segments(cfg, plan)), plan.label
+
+
+def _cache(out: Path, rendered: bool) -> Path:
+    return Path(out) / (".episodes_rendered" if rendered else ".episodes")
+
+
+def _cache_path(out: Path, kind: str, i: int, rendered: bool = False) -> Path:
+    return _cache(out, rendered) / f"{kind}_{i}.npz"
+
+
+def _prepare_cache(out: Path, key: dict, rendered: bool) -> None:
+    folder = _cache(out, rendered)
+    path = folder / "cache_key.json"
+    old = json.loads(path.read_text()) if path.is_file() else None
+    if old not in (None, key):
+        shutil.rmtree(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    atomic.write_json(path, key)
+
+
+def _simulate(out: Path, a: BenchmarkArgs, rendered: bool) -> dict:
+    """Simulate (or, ``rendered``, replay with the camera) every episode not cached yet."""
+    from tqdm.auto import tqdm
+
+    from sim_eval.maniskill.episode_record import load_record, save_record
+    from sim_eval.maniskill.rollout import simulate_plan
+
+    todo = [
+        (kind, i)
+        for kind, n in (("rollout", a.rollouts), ("expert", a.experts))
+        for i in range(n)
+        if not _cache_path(out, kind, i, rendered).exists()
+    ]
+    spent = {"seconds": 0.0, "episodes": len(todo)}
+    if not todo:
+        return spent
+    from sim_eval.maniskill.scene import make_env
+
+    t0 = time.perf_counter()
+    env = make_env(a.image_size)
+    desc = "rendering episodes" if rendered else "simulating episodes"
+    bar = tqdm(todo, desc=desc, unit="ep", disable=not a.progress, mininterval=_interval())
+    try:
+        for kind, i in bar:
+            s = episode_seed(a.seed, kind, i)
+            make_plan, label = plan_for(kind, s)
+            record, _ = simulate_plan(env, _SOURCE[kind], s, make_plan, label, render=rendered)
+            if rendered:
+                _check_replay(record, load_record(_cache_path(out, kind, i)), kind, i)
+            save_record(record, _cache_path(out, kind, i, rendered))
+    finally:
+        env.close()
+    spent["seconds"] = round(time.perf_counter() - t0, 2)
+    return spent
+
+
+def _interval() -> float:
+    return 0.1 if sys.stderr.isatty() else 5.0
+
+
+def _check_replay(rendered, cached, kind: str, i: int) -> None:
+    from sim_eval.maniskill.features import NUMERIC_KEYS
+
+    for key in NUMERIC_KEYS:
+        if not np.array_equal(rendered.arrays[key], cached.arrays[key]):
+            raise RuntimeError(
+                f"{kind} episode {i}: the rendering replay diverged from the cached simulation in {key}; "
+                "delete the cache folder and generate again"
+            )
+
+
+def _episodes_table(out: Path, n: int, rendered: bool):
+    import pandas as pd
+
+    from sim_eval.maniskill.episode_record import load_record
+
+    rows = []
+    for i in range(n):
+        r = load_record(_cache_path(out, "rollout", i, rendered))
+        iv = fault_intervals(r.arrays["segment"])
+        starts = np.arange(max(r.num_frames - HORIZON, 0))
+        rows.append(
+            {
+                "episode_index": i,
+                "scenario": r.meta.faults or "clean",
+                "outcome": r.meta.outcome,
+                "length": r.num_frames,
+                "fault_intervals": json.dumps(iv),
+                "candidate_chunks": int(starts.size),
+                "bad_chunks": int(bad_chunk_mask(starts, HORIZON, iv).sum()),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def _summary(table) -> dict:
+    by = Counter(zip(table["scenario"], table["outcome"], strict=True))
+    lengths = table.groupby("outcome")["length"].agg(["mean", "std", "min", "max"]).round(1)
+    return {
+        "rollout_outcomes": {k: int(v) for k, v in table["outcome"].value_counts().items()},
+        "by_scenario": {f"{s}/{o}": int(v) for (s, o), v in sorted(by.items())},
+        "length_by_outcome": {o: {k: float(x) for k, x in row.items()} for o, row in lengths.iterrows()},
+        "bad_chunk_share": float(table["bad_chunks"].sum() / max(table["candidate_chunks"].sum(), 1)),
+        "bad_chunk_horizon": HORIZON,
+    }
+
+
+def build(a: BenchmarkArgs) -> dict:
+    """Generate (or reuse) everything; returns the manifest."""
+    from sim_eval.maniskill.features import FPS
+    from sim_eval.maniskill.lerobot_writer import write_dataset
+
+    out = Path(a.out)
+    p = params(a)
+    manifest_path = out / MANIFEST
+    if manifest_path.is_file():
+        old = json.loads(manifest_path.read_text())
+        if old.get("params") == p:
+            return old
+    out.mkdir(parents=True, exist_ok=True)
+    manifest_path.unlink(missing_ok=True)
+    key = {"generator_version": GENERATOR_VERSION, "seed": a.seed, "mix": p["mix"]}
+    _prepare_cache(out, key, rendered=False)
+    sim = _simulate(out, a, rendered=False)
+    render = {"seconds": 0.0, "episodes": 0}
+    if a.render:
+        _prepare_cache(out, {**key, "image_size": a.image_size}, rendered=True)
+        render = _simulate(out, a, rendered=True)
+    t0 = time.perf_counter()
+    from sim_eval.maniskill.episode_record import load_record
+
+    for kind, n in (("rollout", a.rollouts), ("expert", a.experts)):
+        folder, repo_id = KINDS[kind]
+        records = (load_record(_cache_path(out, kind, i, a.render)) for i in range(n))
+        size = a.image_size if a.render else None
+        write_dataset(records, out / folder, repo_id, FPS, size, total=n, progress=a.progress)
+    table = _episodes_table(out, a.rollouts, a.render)
+    atomic.write_parquet(out / KINDS["rollout"][0] / EPISODES_TABLE, table)
+    write_seconds = round(time.perf_counter() - t0, 2)
+    data_seeds = {
+        episode_seed(a.seed, k, i)
+        for k, n in (("rollout", a.rollouts), ("expert", a.experts))
+        for i in range(n)
+    }
+    scene = banks.scene_settings(GENERATOR_VERSION)
+    dev = banks.make_bank("dev", banks.bank_seeds("dev", a.seed, a.dev, data_seeds), scene)
+    test = banks.make_bank(
+        "test", banks.bank_seeds("test", a.seed, a.test, data_seeds | set(dev.seeds)), scene
+    )
+    for bank in (dev, test):
+        banks.write_bank(bank, out / "banks" / f"{bank.name}.json")
+    n_eps = a.rollouts + a.experts
+    manifest = {
+        "params": p,
+        "fingerprint": fingerprint(p),
+        "datasets": {k: {"path": v[0], "repo_id": v[1]} for k, v in KINDS.items()},
+        "banks": {
+            b.name: {"path": f"banks/{b.name}.json", "states": len(b), "hash": b.hash} for b in (dev, test)
+        },
+        "summary": _summary(table),
+        "seconds": {
+            "simulate": sim["seconds"],
+            "episodes_simulated": sim["episodes"],
+            "simulate_episodes_per_s": round(sim["episodes"] / sim["seconds"], 2) if sim["seconds"] else None,
+            "render": render["seconds"],
+            "episodes_rendered": render["episodes"],
+            "render_episodes_per_s": round(render["episodes"] / render["seconds"], 2)
+            if render["seconds"]
+            else None,
+            "write": write_seconds,
+            "episodes": n_eps,
+        },
+    }
+    atomic.write_json(manifest_path, manifest)
+    return manifest
+
+
+def main(argv: list[str] | None = None) -> int:
+    logging.getLogger("lerobot.utils.import_utils").setLevel(logging.ERROR)
+    try:
+        values = parse(sys.argv[1:] if argv is None else argv, SPEC)
+        if not values.get("out"):
+            raise ArgError("out= needs a folder, e.g. out=data/benchmark")
+        values["out"] = Path(values["out"])
+        args = BenchmarkArgs(**values)
+    except ArgError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    m = build(args)
+    s = m["summary"]
+    print(f"benchmark data {m['fingerprint']} at {args.out}: rollout outcomes {s['rollout_outcomes']}")
+    print(
+        f"  bad-chunk share (H={s['bad_chunk_horizon']}): {s['bad_chunk_share']:.3f}; "
+        f"lengths {s['length_by_outcome']}"
+    )
+    print(f"  banks: {m['banks']}\n  seconds: {m['seconds']}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

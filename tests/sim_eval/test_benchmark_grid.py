@@ -1,0 +1,136 @@
+"""The curation benchmark end to end at miniature size: data generation without rendering, stored banks that
+replay exactly, a two-method x one-seed grid through ``python -m sim_eval.benchmark`` (Hydra multirun), the
+report, resuming a finished grid, and the named errors for bad input."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sim_eval.maniskill import banks
+
+REPO = Path(__file__).resolve().parents[2]
+SIZES = ["rollouts=6", "experts=3", "dev=2", "test=3"]
+TINY_JOB = ["train.steps=6", "train.save_every=3", "eval.max_steps=12", "train.batch_size=16"]
+
+pytestmark = [pytest.mark.sim, pytest.mark.slow]
+
+
+def _run(args: list[str], cwd: Path = REPO) -> subprocess.CompletedProcess:
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "HYDRA_FULL_ERROR": "0"}
+    return subprocess.run(
+        [sys.executable, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=900
+    )
+
+
+@pytest.fixture(scope="module")
+def grid(renderer, tmp_path_factory):
+    root = tmp_path_factory.mktemp("benchmark")
+    args = ["-m", "sim_eval.benchmark", f"out={root / 'out'}", "methods=vanilla,privileged", "seeds=0"]
+    args += [*SIZES, f"paths.data_dir={root / 'data'}", *TINY_JOB]
+    proc = _run(args)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return root, args, proc
+
+
+def test_data_is_generated_unrendered_with_banks_and_fault_labels(grid):
+    root, _, _ = grid
+    data = root / "data" / "benchmark"
+    manifest = json.loads((data / "manifest.json").read_text())
+    assert manifest["params"]["rendered"] is False and manifest["params"]["rollouts"] == 6
+    info = json.loads((data / "rollouts" / "meta" / "info.json").read_text())
+    assert "observation.images.main" not in info["features"]  # no pixels were simulated or stored
+    import pandas as pd
+
+    table = pd.read_parquet(data / "rollouts" / "benchmark_episodes.parquet")
+    assert len(table) == 6 and set(table["outcome"]) <= {"success", "failure"}
+    for row in table.itertuples():
+        for a, b in json.loads(row.fault_intervals):
+            assert 0 <= a <= b < row.length
+        assert (row.scenario == "clean") == (row.bad_chunks == 0)
+    dev = banks.load_bank(data / "banks" / "dev.json")
+    test = banks.load_bank(data / "banks" / "test.json")
+    assert len(dev) == 2 and len(test) == 3 and not set(dev.seeds) & set(test.seeds)
+    assert manifest["banks"]["test"]["hash"] == test.hash
+
+
+def test_a_bank_state_gives_the_same_first_observation(grid, sim_env):
+    from sim_eval.maniskill.recording import read_frame_values
+
+    root, _, _ = grid
+    bank = banks.load_bank(root / "data" / "benchmark" / "banks" / "test.json")
+    first = []
+    for seed in (bank.seeds[0], bank.seeds[1], bank.seeds[0]):
+        sim_env.reset(seed=seed, options={"reconfigure": True})
+        first.append(read_frame_values(sim_env))
+    for key in first[0]:
+        assert np.array_equal(first[0][key], first[2][key]), key
+    assert not np.array_equal(first[0]["privileged.object_pos"], first[1]["privileged.object_pos"])
+
+
+def test_grid_writes_results_per_state_and_the_report(grid):
+    root, _, proc = grid
+    out = root / "out"
+    for method in ("vanilla", "privileged"):
+        for step in (3, 6):
+            r = json.loads((out / "results" / method / "seed_0" / f"step_{step}.json").read_text())
+            assert r["method"] == method and r["step"] == step and 0 <= r["mean_success"] <= 1
+            assert [e["state"] for e in r["episodes"]] == [0, 1, 2]
+            assert (
+                r["settings"]["bank"]
+                == banks.load_bank(root / "data" / "benchmark" / "banks" / "test.json").hash
+            )
+    summary = json.loads((out / "summary.json").read_text())
+    priv = summary["methods"]["privileged"]
+    assert set(priv["vs"]) == {"vanilla"} and 0 <= priv["vs"]["vanilla"]["mcnemar"]["p_value"] <= 1
+    assert priv["retained"] < summary["methods"]["vanilla"]["retained"] == 1.0
+    assert 0 <= priv["bad_chunks"]["bad_share_of_kept"] <= 1
+    assert (out / "table.md").read_text().count("| privileged |") == 1
+    assert (out / "success_vs_step.png").stat().st_size > 0
+    assert "2 of 2 jobs to run" in proc.stdout
+
+
+def test_a_finished_grid_only_reaggregates(grid):
+    _, args, _ = grid
+    proc = _run(args)
+    assert proc.returncode == 0 and "0 of 2 jobs to run" in proc.stdout, proc.stderr[-2000:]
+
+
+def test_visual_scorer_on_unrendered_data_is_a_named_error(grid, tmp_path):
+    root, _, _ = grid
+    proc = _run(
+        [
+            "train.py",
+            "experiment=maniskill_curation",
+            "curation=ars",
+            "vlm=sim_oracle",
+            "stages=[curate]",
+            f"paths.data_dir={root / 'data'}",
+            f"hydra.run.dir={tmp_path / 'run'}",
+        ]
+    )
+    assert proc.returncode == 2
+    assert "recorded without rendering" in proc.stderr and "render=true" in proc.stderr
+
+
+def test_bad_input_is_named(grid, tmp_path):
+    root, _, _ = grid
+    proc = _run(["-m", "sim_eval.benchmark", "methods=vanilla,dagger", f"out={tmp_path}"])
+    assert proc.returncode == 2 and "known methods" in proc.stderr
+    proc = _run(["-m", "sim_eval.benchmark", "seeds=a", f"out={tmp_path}"])
+    assert proc.returncode == 2 and "seeds" in proc.stderr
+    missing = _run(
+        [
+            "train.py",
+            "experiment=maniskill_curation",
+            f"paths.data_dir={tmp_path / 'none'}",
+            f"hydra.run.dir={tmp_path / 'run'}",
+        ]
+    )
+    assert missing.returncode == 2 and "benchmark_data" in missing.stderr
