@@ -2,13 +2,20 @@
 PY := .venv/bin/python
 export PYTHONUNBUFFERED := 1
 
-.PHONY: setup demo test lint bench clean-demo
+.PHONY: setup demo benchmark test lint bench clean-demo
 
 setup:
 	@bash scripts/setup.sh
 
+# The embedded default: its data (200 mixed-quality rollouts + 100 expert episodes, no rendering) is made
+# first, then curate -> train -> evaluate, with a vanilla policy trained and evaluated beside the curated one.
 demo: setup
+	$(PY) -m sim_eval.maniskill.benchmark_data out=data/maniskill_mix rollouts=200 experts=100
 	$(PY) train.py
+
+# The curation benchmark (CPU-sized tab:libero): data, 6 methods x 3 seeds (two jobs at once), report.
+benchmark: setup
+	OMP_NUM_THREADS=1 $(PY) -m sim_eval.benchmark
 
 test: setup
 	$(PY) -m pytest
@@ -21,4 +28,4 @@ bench: setup
 	@for f in bench/bench_*.py; do echo "== $$f"; $(PY) $$f || exit 1; done
 
 clean-demo:
-	rm -rf data/maniskill_demo
+	rm -rf data/maniskill_demo data/maniskill_mix

@@ -82,6 +82,11 @@ def main(cfg: DictConfig) -> None:
         for name in cfg.stages:
             log.info("stage %s -> %s", name, run_dir / name)
             results[name] = _stage(name)(cfg, run_dir)
+        if cfg.baseline == "vanilla" and {"train", "evaluate"} <= set(cfg.stages) and is_main:
+            from sim_eval import vanilla_baseline
+
+            log.info("baseline vanilla -> %s", run_dir / vanilla_baseline.FOLDER)
+            results["vanilla baseline"] = vanilla_baseline.run(cfg, run_dir, results["evaluate"])
         if not is_main:
             return
         from ars import run_report
@@ -124,6 +129,12 @@ def main(cfg: DictConfig) -> None:
     if "evaluate" in results and results["evaluate"]["best"]:
         b = results["evaluate"]["best"]
         print(f"evaluate: best checkpoint step {b['step']}, success rate {b['success_rate']:.2f}")
+        last = results["evaluate"]["checkpoints"][-1]
+        print(f"evaluate: final checkpoint step {last['step']}, success rate {last['success_rate']:.2f}")
+    if "vanilla baseline" in results and results["vanilla baseline"]["checkpoints"]:
+        last = results["vanilla baseline"]["checkpoints"][-1]
+        v = "n/a" if last["vanilla"] is None else f"{last['vanilla']:.2f}"
+        print(f"baseline: vanilla BC on every chunk, final checkpoint success rate {v} (same states)")
 
 
 if __name__ == "__main__":

@@ -163,6 +163,9 @@ class Config:
     train: TrainCfg = field(default_factory=TrainCfg)
     curate: CurateRef = field(default_factory=CurateRef)
     eval: EvalCfg = field(default_factory=EvalCfg)
+    # baseline=vanilla: also train and evaluate a policy on every chunk in the same run (the report puts it
+    # beside the curated one); doubles the training cost. null: no baseline.
+    baseline: str | None = None
     vlm: Any = None  # the `vlm` group: an endpoint (ars/vlm/config.py) or sim_oracle; needed by curation=ars*
 
 
@@ -241,6 +244,8 @@ def validate(cfg: Any) -> None:
             )
     if len(set(stages)) != len(stages):
         raise ConfigError(f"stages lists a stage twice: {stages}")
+    if cfg.baseline not in (None, "vanilla"):
+        raise ConfigError(f"baseline={cfg.baseline!r} is not valid; choose vanilla or null")
     d = cfg.dataset
     if not d.datasets:
         raise ConfigError("dataset.datasets is empty; list at least one {name, repo_id, root, source}")

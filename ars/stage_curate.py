@@ -40,7 +40,8 @@ def ensure_data(cfg: Any, progress: bool) -> None:
     elif b.kind == "maniskill_benchmark" and not (Path(b.out) / "manifest.json").is_file():
         raise FileNotFoundError(
             f"no benchmark data at {b.out} (no manifest.json): generate it first with "
-            f"`python -m sim_eval.maniskill.benchmark_data out={b.out}` (`make benchmark` does)"
+            f"`python -m sim_eval.maniskill.benchmark_data out={b.out} rollouts={b.n_rollouts} "
+            f"experts={b.n_demos} seed={b.seed}` (`make demo` and `make benchmark` do)"
         )
 
 

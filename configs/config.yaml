@@ -3,21 +3,22 @@
 defaults:
   - ars_schema
   - _self_
-  - dataset: maniskill_demo
+  - dataset: maniskill_mix   # make demo generates it first; dataset=maniskill_demo: rendered, for ARS
   - curation: privileged
-  - policy: act_small
+  - policy: mlp_chunk
   - vlm: null          # vlm=<endpoint> for ARS scorers: qwen36_27b_vllm, openai_compatible, sim_oracle
   - experiment: null   # experiment=<name>: an overlay reproducing a setting of the paper
 
 stages: [curate, train, evaluate]   # any of them, run in this order
+baseline: vanilla   # also train + evaluate vanilla BC on every chunk, reported beside (null: skip; doubles training)
 seed: 0
 progress_bars: true
 run_dir: ${hydra:runtime.output_dir}   # hydra.run.dir, or the job folder of a multirun
 
 train:
-  steps: 3000         # gradient steps at global batch size: a CPU-sized budget (see README)
-  batch_size: 32
-  save_every: 1000
+  steps: 6000         # gradient steps at global batch size: a CPU-sized budget (see README)
+  batch_size: 256
+  save_every: 3000
   ratio: {demo: 1.0, rollout: 1.0}   # demo:rollout draws; {demo: 0, rollout: 1} = rollouts only
   mixed_precision: null   # no | bf16 | fp16; null follows policy dtype (pi05: bfloat16 -> bf16)
 
@@ -25,7 +26,7 @@ curate:
   from_run: null      # stages=[train]: reuse <from_run>/curate
 
 eval:
-  n_episodes: 10      # per checkpoint, seeded initial states disjoint from the training data
+  n_episodes: 30      # per checkpoint, seeded initial states disjoint from the training data
   seed: 1000
   max_steps: 120      # control steps (12 s at 10 Hz; expert demos take about 4 s)
   n_videos: 1

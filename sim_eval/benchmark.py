@@ -1,9 +1,10 @@
 """The curation benchmark in one command (``make benchmark``): data, the method x seed grid, the report.
 
     python -m sim_eval.benchmark [out=outputs/benchmark] [methods=vanilla,...] [seeds=0,1,2] [bank=test]
-        [rollouts=300 experts=300 dev=30 test=50] [launcher=local] [HYDRA_OVERRIDE ...]
+        [dev=30 test=50] [launcher=local] [HYDRA_OVERRIDE ...]
 
-1. generates (or reuses) the data under ``<paths.data_dir>/benchmark`` (``maniskill.benchmark_data``);
+1. generates (or reuses) the data ``dataset.build`` names (``sim_eval.maniskill.benchmark_data``; 300
+   rollouts and 300 expert episodes under ``<paths.data_dir>/benchmark``);
 2. runs ``python train.py -m experiment=maniskill_curation curation=<methods> seed=<seeds>`` (Hydra's joblib
    launcher: two jobs at once on one machine; ``launcher=slurm`` for a cluster) for the method x seed pairs
    whose final result is missing, so a rerun after a crash resumes and a rerun of a finished grid only
@@ -28,8 +29,6 @@ OWN = {
     "methods": Arg(str, ",".join(METHODS), "comma-separated methods (curation presets)"),
     "seeds": Arg(str, "0,1,2", "comma-separated training seeds"),
     "bank": Arg(str, "test", "evaluation bank: dev (design iterations) or test (the frozen configuration)"),
-    "rollouts": Arg(int, 300, "behaviour rollouts"),
-    "experts": Arg(int, 300, "expert episodes"),
     "dev": Arg(int, 30, "dev bank states"),
     "test": Arg(int, 50, "test bank states"),
     "launcher": Arg(str, "local", "Hydra launcher: local (joblib, 2 jobs) or slurm"),
@@ -99,8 +98,9 @@ def main(argv: list[str]) -> int:
     data = Path(cfg.dataset.build.out)
     out = Path(a["out"])
     t0 = time.perf_counter()
-    sizes = {k: a[k] for k in ("rollouts", "experts", "dev", "test")}
-    build(BenchmarkArgs(out=data, seed=0, progress=sys.stderr.isatty(), **sizes))
+    b = cfg.dataset.build
+    sizes = {"rollouts": int(b.n_rollouts), "experts": int(b.n_demos), "dev": a["dev"], "test": a["test"]}
+    build(BenchmarkArgs(out=data, seed=int(b.seed), progress=sys.stderr.isatty(), **sizes))
     t_data = time.perf_counter() - t0
     root = out if a["bank"] == "test" else out / "dev"  # dev-bank design runs never mix with the test's
     results = root / "results"

@@ -86,10 +86,10 @@ def test_libero_protocol_keeps_each_presets_selection_rule(preset, rule):
 
 def test_default_is_the_embedded_maniskill_data_with_privileged_zero_threshold():
     cfg = _compose([])
-    assert cfg.dataset.name == "maniskill_demo" and cfg.dataset.build.kind == "maniskill_demo"
+    assert cfg.dataset.name == "maniskill_mix" and cfg.dataset.build.kind == "maniskill_benchmark"
     assert cfg.curation.scorer.name == "privileged" and cfg.curation.rule == "zero"
     assert list(cfg.stages) == ["curate", "train", "evaluate"]
-    assert cfg.policy.name == "act_small" and cfg.train.steps >= 1
+    assert cfg.policy.name == "mlp_chunk" and cfg.train.steps >= 1 and cfg.baseline == "vanilla"
 
 
 def test_preset_keys_are_overridable():

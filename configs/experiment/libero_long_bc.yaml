@@ -30,6 +30,8 @@ curation:
 policy:
   params:
     pretrained: lerobot/pi05_base
+baseline: null   # vanilla is its own row (curation=vanilla); no second 30k-step run per job
+
 train:
   steps: 30000
   save_every: 2000

@@ -11,6 +11,8 @@ defaults:
   - override /dataset: maniskill_benchmark
   - override /policy: mlp_chunk
 
+baseline: null   # every method is its own job (no in-run vanilla baseline)
+
 train:
   steps: 6000
   batch_size: 256

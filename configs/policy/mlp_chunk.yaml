@@ -14,5 +14,5 @@ params:
   n_action_steps: 5     # of the H = 10 predicted actions, execute 5 before predicting again
   hidden_dims: [256, 256, 256]
   dropout: 0.0
-  loss: mse
+  loss: l1            # measured: 150 clean demos, 10k steps: l1 62 % held-out success, mse 17 %
   lr: 1.0e-3

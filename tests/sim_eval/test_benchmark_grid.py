@@ -16,7 +16,7 @@ import pytest
 from sim_eval.maniskill import banks
 
 REPO = Path(__file__).resolve().parents[2]
-SIZES = ["rollouts=6", "experts=3", "dev=2", "test=3"]
+SIZES = ["dataset.build.n_rollouts=6", "dataset.build.n_demos=3", "dev=2", "test=3"]
 TINY_JOB = ["train.steps=6", "train.save_every=3", "eval.max_steps=12", "train.batch_size=16"]
 
 pytestmark = [pytest.mark.sim, pytest.mark.slow]

@@ -21,6 +21,7 @@ def _train(tiny_data, tmp_path, run, *extra):
         sys.executable,
         str(REPO_ROOT / "train.py"),
         "dataset=lerobot",
+        "policy=act_small",
         datasets,
         "dataset.build.image_size=64",
         f"paths.data_dir={tmp_path / 'data'}",
@@ -45,8 +46,17 @@ def test_curate_train_evaluate_then_evaluate_alone_resumes(renderer, tiny_data, 
     assert proc.returncode == 0, proc.stderr[-3000:]
     run = tmp_path / "run"
     report = json.loads((run / "report.json").read_text())
-    assert list(report["stages"]) == ["curate", "train", "evaluate"]
+    assert list(report["stages"]) == ["curate", "train", "evaluate", "vanilla baseline"]
     ev = report["stages"]["evaluate"]
+    base = report["stages"]["vanilla baseline"]  # baseline=vanilla (the default): same states, every chunk
+    assert [r["step"] for r in base["checkpoints"]] == [1, 2]
+    vanilla = json.loads((run / "baseline_vanilla" / "evaluate" / "results" / "000002.json").read_text())
+    curated = json.loads((run / "evaluate" / "results" / "000002.json").read_text())
+    assert [e["seed"] for e in vanilla["episodes_detail"]] == [e["seed"] for e in curated["episodes_detail"]]
+    import pandas as pd
+
+    assert pd.read_parquet(run / "baseline_vanilla" / "curate" / "selection.parquet")["kept"].all()
+    assert "vanilla success" in (run / "report.md").read_text()
     assert [c["step"] for c in ev["checkpoints"]] == [1, 2]
     assert all(c["episodes"] == 2 for c in ev["checkpoints"]) and ev["best"]["step"] in (1, 2)
     assert len(ev["videos"]) == 2 and all(
@@ -63,7 +73,7 @@ def test_curate_train_evaluate_then_evaluate_alone_resumes(renderer, tiny_data, 
     assert again.returncode == 0, again.stderr[-3000:]
     assert result.stat().st_mtime_ns == before  # finished checkpoints are not evaluated twice
     merged = json.loads((run / "report.json").read_text())["stages"]
-    assert list(merged) == ["curate", "train", "evaluate"] and merged["evaluate"]["best"] == ev["best"]
+    assert list(merged)[:3] == ["curate", "train", "evaluate"] and merged["evaluate"]["best"] == ev["best"]
 
 
 def test_train_alone_needs_an_earlier_curation(tiny_data, tmp_path):
