@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import logging
+import time
 from pathlib import Path
 from typing import Any
 
@@ -98,12 +99,15 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     to_score = [k for k in keys if c.score_demos or trajs[k].source == "rollout"]
 
     scores = {}
+    scoring_s = 0.0
     provenance: dict[str, Any] = {"scorer": "none"}
     if c.scorer.name != "none":
         scorer = make_scorer(c.scorer.name, **scorer_params(cfg))
         provenance = scorer.provenance()
         cache = ScoreCache(Path(cfg.paths.cache_dir), provenance)
+        t_score = time.perf_counter()
         scores = score_configured(cfg, to_score, trajs.__getitem__, scorer, cache)
+        scoring_s = time.perf_counter() - t_score
 
     curves, failed, unscored_demos, unscored_roll, rows, score_log = [], [], [], [], [], []
     scale = None
@@ -191,6 +195,7 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
         },
     }
     summary["diagnostics"] = progress_diagnostics(curves, rule.horizon)
+    summary["seconds"] = {"scoring": round(scoring_s, 2), "episodes_scored": len(to_score)}
     agentic = [scores[k] for k in to_score if k in scores and scores[k].trace]
     if agentic:
         summary["ars_usage"] = usage_table(agentic)

@@ -141,6 +141,7 @@ def summarize(found: dict, data: Path | None) -> dict:
         ci = paired_stats.bootstrap_mean_interval(mat)
         run = final[seed_ids[0]].get("run_dir")
         train = _read(Path(run) / "train" / "summary.json") if run else {}
+        curate = _read(Path(run) / "curate" / "summary.json") if run else {}
         timing = [r.get("timing") or {} for rs in seeds.values() for r in rs]
         ev_s = sum(t.get("seconds", 0.0) for t in timing)
         ev_steps = sum(t.get("env_steps", 0) for t in timing)
@@ -158,6 +159,7 @@ def summarize(found: dict, data: Path | None) -> dict:
             "retained": (sum(retained) / len(retained)) if retained and method != "expert_only" else None,
             "bad_chunks": bad_chunks(Path(run), episodes_table, settings.get("horizon", 10)) if run else None,
             "curve": _curve(seeds),
+            "scoring_s": (curate.get("seconds") or {}).get("scoring"),
             "train_steps_per_s": (train["steps"] / train["wall_time_s"])
             if train.get("wall_time_s")
             else None,
@@ -304,7 +306,8 @@ def table_md(s: dict) -> str:
         met = "—" if t["met"] is None else ("yes" if t["met"] else "**no**")
         lines.append(f"| {t['target']} | {met} | {t['figures']} |")
     speeds = [
-        f"{n}: train {r['train_steps_per_s']:.0f} steps/s, eval {r['eval_env_steps_per_s']:.0f} env steps/s"
+        f"{n}: scoring {r['scoring_s']} s (cached after the first job), "
+        f"train {r['train_steps_per_s']:.0f} steps/s, eval {r['eval_env_steps_per_s']:.0f} env steps/s"
         for n, r in m.items()
         if r.get("train_steps_per_s") and r.get("eval_env_steps_per_s")
     ]

@@ -43,20 +43,23 @@ FAULT_PREFIX = "fault_"
 RECOVER = ("push_recover", "drop_regrasp", "wander", "misplace_regrasp")
 FAIL = ("wrong_object", "drop_give_up", "give_up")
 SCENARIOS: tuple[str, ...] = ("clean", *RECOVER, *FAIL)
-# Default shares (sum 1): 30 % clean, 35 % undo-and-recover, 35 % outright failures.
+# Default shares (sum 1): 50 % clean, 28 % undo-and-recover, 22 % outright failures. Designed on scratch
+# evaluation states (neither bank): with 8 % wrong_object vanilla BC reached 1/40 and success-only 5/40 against
+# privileged 17/40; without wrong_object vanilla grasped in 10 of 12 episodes instead of 4, so its share was
+# lowered to 3 % to leave vanilla hurt but not broken.
 DEFAULT_WEIGHTS: dict[str, float] = {
-    "clean": 0.30,
-    "push_recover": 0.10,
-    "drop_regrasp": 0.10,
-    "wander": 0.10,
-    "misplace_regrasp": 0.05,
-    "wrong_object": 0.10,
-    "drop_give_up": 0.10,
-    "give_up": 0.15,
+    "clean": 0.50,
+    "push_recover": 0.08,
+    "drop_regrasp": 0.08,
+    "wander": 0.08,
+    "misplace_regrasp": 0.04,
+    "wrong_object": 0.03,
+    "drop_give_up": 0.07,
+    "give_up": 0.12,
 }
-# A failed episode waits until a length drawn uniformly from this range (control steps), the span of
-# successful episodes' lengths (clean ~40, with a recovered fault 60-110).
-WAIT_UNTIL = (40, 110)
+# A failed episode waits until a length drawn uniformly from this range (control steps), so failures are as
+# long as successes on average (measured: 49.1 vs 49.9 frames over 300 rollouts of a similar mix).
+WAIT_UNTIL = (35, 65)
 
 
 class FaultMixError(ValueError):

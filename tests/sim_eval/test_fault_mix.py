@@ -50,7 +50,7 @@ def test_sampling_is_seeded_and_follows_the_weights():
     only = [sample_scenario(np.random.default_rng(i), {"clean": 1.0}).scenario for i in range(20)]
     assert set(only) == {"clean"}
     shares = {s: sum(p.scenario == s for p in a) / len(a) for s in SCENARIOS}
-    assert 0.2 < shares["clean"] < 0.4  # default 0.30
+    assert 0.4 < shares["clean"] < 0.6  # default 0.50
 
 
 def test_bad_weights_are_named():
