@@ -44,9 +44,9 @@ RECOVER = ("push_recover", "drop_regrasp", "wander", "misplace_regrasp")
 FAIL = ("wrong_object", "drop_give_up", "give_up")
 SCENARIOS: tuple[str, ...] = ("clean", *RECOVER, *FAIL)
 # Default shares (sum 1): 50 % clean, 28 % undo-and-recover, 22 % outright failures. Designed on scratch
-# evaluation states (neither bank): with 8 % wrong_object vanilla BC reached 1/40 and success-only 5/40 against
-# privileged 17/40; without wrong_object vanilla grasped in 10 of 12 episodes instead of 4, so its share was
-# lowered to 3 % to leave vanilla hurt but not broken.
+# evaluation states (neither bank): with 8 % wrong_object, vanilla BC reached 1/40 and success-only 5/40
+# against privileged 17/40; without wrong_object vanilla grasped in 10 of 12 episodes instead of 4, so its
+# share was lowered to 3 % to leave vanilla hurt but not broken.
 DEFAULT_WEIGHTS: dict[str, float] = {
     "clean": 0.50,
     "push_recover": 0.08,
