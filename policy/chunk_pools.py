@@ -33,6 +33,20 @@ class ChunkRef:
 class ChunkPools:
     tables: dict[str, pd.DataFrame]
 
+    def __post_init__(self) -> None:
+        # Column arrays per pool: a draw is an array lookup, not a pandas row (.iloc costs ~50 us, and the
+        # training loop makes batch_size of them per step).
+        cols = {
+            pool: (
+                t["episode_index"].to_numpy(dtype="int64"),
+                t["dataset"].astype(str).to_numpy(),
+                t["dataset_episode_index"].to_numpy(dtype="int64"),
+                t["frame_index"].to_numpy(dtype="int64"),
+            )
+            for pool, t in self.tables.items()
+        }
+        object.__setattr__(self, "_columns", cols)
+
     @classmethod
     def from_selection(cls, selection: pd.DataFrame) -> ChunkPools:
         """Build pools from ``curate/selection.parquet`` (only ``kept`` rows enter a pool)."""
@@ -53,10 +67,7 @@ class ChunkPools:
         return {p: len(t) for p, t in self.tables.items()}
 
     def chunk(self, pool: str, index: int) -> ChunkRef:
-        row = self.tables[pool].iloc[index]
-        return ChunkRef(
-            int(row["episode_index"]),
-            str(row["dataset"]),
-            int(row["dataset_episode_index"]),
-            int(row["frame_index"]),
-        )
+        ep, ds, local, start = self._columns[pool]
+        if not 0 <= index < len(ep):
+            raise IndexError(f"chunk {index} outside pool {pool!r} of {len(ep)} chunks")
+        return ChunkRef(int(ep[index]), str(ds[index]), int(local[index]), int(start[index]))

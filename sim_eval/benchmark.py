@@ -100,7 +100,7 @@ def main(argv: list[str]) -> int:
     t0 = time.perf_counter()
     b = cfg.dataset.build
     sizes = {"rollouts": int(b.n_rollouts), "experts": int(b.n_demos), "dev": a["dev"], "test": a["test"]}
-    build(BenchmarkArgs(out=data, seed=int(b.seed), progress=sys.stderr.isatty(), **sizes))
+    build(BenchmarkArgs(out=data, seed=int(b.seed), progress=True, **sizes))
     t_data = time.perf_counter() - t0
     root = out if a["bank"] == "test" else out / "dev"  # dev-bank design runs never mix with the test's
     results = root / "results"

@@ -175,9 +175,11 @@ def summarize(found: dict, data: Path | None) -> dict:
                 raise ReportError(f"{method} and {base} were evaluated on different seeds or states")
             tests[base] = paired_stats.compare(mat, mat_b)
         methods[method]["vs"] = tests
+    names = {r.get("bank") for ss in found.values() for rs in ss.values() for r in rs}
     return {
         "settings": settings,
         "bank": settings.get("bank"),
+        "bank_name": ", ".join(sorted(str(n) for n in names)),
         "data": {
             "fingerprint": manifest.get("fingerprint"),
             "summary": manifest.get("summary"),
@@ -264,9 +266,9 @@ def table_md(s: dict) -> str:
     m = s["methods"]
     base = m.get("vanilla")
     lines = [
-        f"Final checkpoint, test bank `{s['bank']}`; success % mean ± sample std over seeds, 95 % interval "
-        "from a bootstrap over states. Best-checkpoint figures select the checkpoint on the same evaluation "
-        "states (the paper's convention) and are optimistic.",
+        f"Final checkpoint, bank `{s.get('bank_name')}` ({s['bank']}); success % mean ± sample std over "
+        "seeds, 95 % interval from a bootstrap over states. Best-checkpoint figures select the checkpoint "
+        "on the same evaluation states (the paper's convention) and are optimistic.",
         "",
         "| method | success (final) | 95 % interval | vs vanilla | retained | bad chunks kept | "
         "p vs vanilla (McNemar / sign) | p vs random_keep (McNemar / sign) | best checkpoint | "
@@ -330,7 +332,7 @@ def plot(s: dict, path: Path) -> Path:
     ax.set_ylabel("success (%), mean over seeds")
     ax.set_ylim(-2, 102)
     ax.legend(fontsize=7)
-    ax.set_title("curation benchmark: success per checkpoint (test bank)", fontsize=9)
+    ax.set_title(f"curation benchmark: success per checkpoint ({s.get('bank_name')} bank)", fontsize=9)
     fig.tight_layout()
     out = atomic.write_bytes_with(path, lambda p: fig.savefig(p, dpi=110, format="png"))
     plt.close(fig)

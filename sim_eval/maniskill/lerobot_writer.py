@@ -64,7 +64,12 @@ def write_dataset(
     ds = create_dataset(root, repo_id, fps, features)
     rows: list[dict] = []
     keys = [k for k in features if k != IMAGE_KEY]
-    bar = tqdm(records, total=total, desc=f"writing {root.name}", unit="ep", disable=not progress)
+    import sys
+
+    every = 0.1 if sys.stderr.isatty() else 5.0  # a line every few seconds in a log, not one per episode
+    bar = tqdm(
+        records, total=total, desc=f"writing {root.name}", unit="ep", disable=not progress, mininterval=every
+    )
     for episode_index, record in enumerate(bar):
         arrays, task = record.arrays, record.meta.instruction
         for k in range(record.num_frames):
