@@ -226,3 +226,25 @@ def test_random_keep_curate_summary_records_the_ratio_and_the_run_seed(tiny_data
         tiny_data, tmp_path, ["curation=random_keep", "curation.random_ratio=0.5", "curation.random_seed=9"]
     )
     assert (fixed["random_ratio_source"], fixed["random_ratio"], fixed["random_seed"]) == ("fixed", 0.5, 9)
+
+
+@pytest.mark.parametrize(
+    "preset, rule, ratio",
+    [
+        ("vanilla", "none", {"demo": 0.0, "rollout": 1.0}),
+        ("success_only", "success_only", {"demo": 0.0, "rollout": 1.0}),
+        ("privileged", "zero", {"demo": 0.0, "rollout": 1.0}),
+        ("privileged_stage", "stage", {"demo": 0.0, "rollout": 1.0}),
+        ("random_keep", "random_keep", {"demo": 0.0, "rollout": 1.0}),
+        ("expert_only", "none", {"demo": 1.0, "rollout": 0.0}),
+    ],
+)
+def test_curation_benchmark_rows(preset, rule, ratio):
+    """The benchmark's rows share data, policy, budget and test bank; the preset sets the rule and, for
+    expert_only alone, the pools."""
+    cfg = _compose(["experiment=maniskill_curation", f"curation={preset}"])
+    validate(cfg)
+    assert cfg.curation.rule == rule and cfg.dataset.name == "maniskill_benchmark"
+    assert dict(cfg.curation.get("train_ratio") or cfg.train.ratio) == ratio
+    assert cfg.policy.name == "mlp_chunk" and cfg.baseline is None
+    assert cfg.eval.bank.endswith("banks/test.json") and cfg.train.steps // cfg.train.save_every <= 3
