@@ -148,7 +148,16 @@ def train(out: Path, built: Any, pools: ChunkPools, chunks: StateChunks, s: Trai
     writer = SummaryWriter(str(out / "tb")) if main else None
     model.train()
     t0 = time.perf_counter()
-    bar = tqdm(total=s.steps, initial=step, desc="training", unit="step", disable=not (s.progress and main))
+    import sys
+
+    bar = tqdm(
+        total=s.steps,
+        initial=step,
+        desc="training",
+        unit="step",
+        disable=not (s.progress and main),
+        mininterval=0.1 if sys.stderr.isatty() else 5.0,  # a line every few seconds in a log
+    )
     loss_value = float("nan")
     stream = iter(sampler)
     while step < s.steps:
@@ -170,7 +179,7 @@ def train(out: Path, built: Any, pools: ChunkPools, chunks: StateChunks, s: Trai
         if writer is not None:
             writer.add_scalar("train/loss", loss_value, step)
         bar.update(1)
-        bar.set_postfix(loss=f"{loss_value:.3f}")
+        bar.set_postfix(loss=f"{loss_value:.3f}", refresh=False)
         if step % s.save_every == 0 or step == s.steps:
             if main:
                 atomic.write_text(history_path, "".join(json.dumps(h) + "\n" for h in history))

@@ -77,7 +77,7 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
         def tick(ep: dict, ok: list = ok, step: int = step) -> None:
             ok[0] += ep["success"]
             bar.update(1)
-            bar.set_postfix(step=step, ok=ok[0])
+            bar.set_postfix(step=step, ok=ok[0], refresh=False)
 
         bar.update(sum(1 for _ in _done(out, ckpt.name, states)))
         episodes, timing = evaluate_states(
