@@ -48,6 +48,7 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
         ckpts = ckpts[-1:]
     states, bank = eval_states(cfg)
     settings = result_settings(cfg, bank)
+    key = _states_key(settings)
     extra = {
         "retained": _retained(cfg, run_dir),
         "bank": bank.name if bank else None,
@@ -63,7 +64,9 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
         step = int(ckpt.name)
         path = out / "results" / f"{ckpt.name}.json"
         layout = _layout_path(cfg, step)
-        if path.is_file() and (layout is None or check_results_folder(layout, settings)):
+        # A finished checkpoint is reused only when it was evaluated on the same states and step cap.
+        same = path.is_file() and _states_key(json.loads(path.read_text()).get("settings")) == key
+        if same and (layout is None or check_results_folder(layout, settings)):
             results.append(json.loads(path.read_text()))
             bar.update(len(states))
             continue
@@ -79,12 +82,13 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
             bar.update(1)
             bar.set_postfix(step=step, ok=ok[0], refresh=False)
 
-        bar.update(sum(1 for _ in _done(out, ckpt.name, states)))
+        journal = out / "episodes" / f"{ckpt.name}_{key}.jsonl"
+        bar.update(sum(1 for _ in _done(journal, states)))
         episodes, timing = evaluate_states(
             env,
             ckpt / "pretrained_model",
             states,
-            out / "episodes" / f"{ckpt.name}.jsonl",
+            journal,
             cfg.policy.state_key,
             list(cfg.policy.env_state_keys),
             e.max_steps,
@@ -183,10 +187,21 @@ def _layout_path(cfg: Any, step: int) -> Path | None:
     return Path(cfg.eval.results) / cfg.curation.name / f"seed_{cfg.seed}" / f"step_{step}.json"
 
 
-def _done(out: Path, name: str, states: list[tuple[int, int]]) -> list[int]:
+def _states_key(settings: dict | None) -> str | None:
+    """Short hash of what decides an episode's outcome besides the checkpoint: the states and the step cap
+    (per-episode journals and finished results are reused only under the same key)."""
+    if not settings:
+        return None
+    import hashlib
+
+    raw = json.dumps({"bank": settings.get("bank"), "max_steps": settings.get("max_steps")}, sort_keys=True)
+    return hashlib.sha256(raw.encode()).hexdigest()[:10]
+
+
+def _done(journal: Path, states: list[tuple[int, int]]) -> list[int]:
     from sim_eval.maniskill.checkpoint_eval import finished_episodes
 
-    done = finished_episodes(out / "episodes" / f"{name}.jsonl")
+    done = finished_episodes(journal)
     return [i for i, _ in states if i in done]
 
 

@@ -75,6 +75,13 @@ def test_curate_train_evaluate_then_evaluate_alone_resumes(renderer, tiny_data, 
     merged = json.loads((run / "report.json").read_text())["stages"]
     assert list(merged)[:3] == ["curate", "train", "evaluate"] and merged["evaluate"]["best"] == ev["best"]
 
+    # Other evaluation states never reuse finished results or episodes.
+    third = _train(
+        tiny_data, tmp_path, "run", "stages=[evaluate]", f"eval.from_run={run}", "eval.n_episodes=3"
+    )
+    assert third.returncode == 0, third.stderr[-3000:]
+    assert json.loads(result.read_text())["episodes"] == 3
+
 
 def test_train_alone_needs_an_earlier_curation(tiny_data, tmp_path):
     proc = _train(tiny_data, tmp_path, "run", "stages=[train]")
