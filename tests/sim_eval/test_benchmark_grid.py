@@ -134,3 +134,22 @@ def test_bad_input_is_named(grid, tmp_path):
         ]
     )
     assert missing.returncode == 2 and "benchmark_data" in missing.stderr
+
+
+def test_rendering_is_a_separate_replay_pass(renderer, tmp_path):
+    from sim_eval.maniskill.benchmark_data import BenchmarkArgs, build
+
+    out = tmp_path / "data"
+    args = dict(out=out, rollouts=2, experts=1, dev=1, test=1, progress=False)
+    plain = build(BenchmarkArgs(**args))
+    rendered = build(BenchmarkArgs(**args, render=True, image_size=32))
+    assert plain["fingerprint"] != rendered["fingerprint"] and rendered["params"]["rendered"] is True
+    assert rendered["seconds"]["episodes_simulated"] == 0  # the states come from the cache, replayed
+    assert rendered["seconds"]["episodes_rendered"] == 3
+    from ars.lerobot_io import DatasetSpec, EpisodeCatalog, OutcomeSpec
+
+    spec = DatasetSpec("r", "ars_learn/benchmark_rollouts", out / "rollouts", "rollout")
+    catalog = EpisodeCatalog([spec], "observation.images.main", OutcomeSpec("feature", "next.success"))
+    catalog.require_frames()
+    frames = catalog.open(catalog.keys()[0]).frames(0, 2)
+    assert frames.shape == (3, 32, 32, 3) and frames.dtype == np.uint8
