@@ -148,7 +148,7 @@ def train(out: Path, built: Any, pools: ChunkPools, chunks: StateChunks, s: Trai
     writer = SummaryWriter(str(out / "tb")) if main else None
     model.train()
     t0 = time.perf_counter()
-    import sys
+    from ars.progress import bar_interval
 
     bar = tqdm(
         total=s.steps,
@@ -156,7 +156,7 @@ def train(out: Path, built: Any, pools: ChunkPools, chunks: StateChunks, s: Trai
         desc="training",
         unit="step",
         disable=not (s.progress and main),
-        mininterval=0.1 if sys.stderr.isatty() else 5.0,  # a line every few seconds in a log
+        mininterval=bar_interval(),
     )
     loss_value = float("nan")
     stream = iter(sampler)

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from ars import atomic
+from ars.progress import bar_interval
 from sim_eval.checkpoint_results import best_checkpoint, summarize
 
 
@@ -58,7 +59,7 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     results = []
     total = len(ckpts) * len(states)
     bar = tqdm(
-        total=total, desc="evaluating", unit="ep", disable=not cfg.progress_bars, mininterval=_interval()
+        total=total, desc="evaluating", unit="ep", disable=not cfg.progress_bars, mininterval=bar_interval()
     )
     for ckpt in ckpts:
         step = int(ckpt.name)
@@ -203,12 +204,6 @@ def _done(journal: Path, states: list[tuple[int, int]]) -> list[int]:
 
     done = finished_episodes(journal)
     return [i for i, _ in states if i in done]
-
-
-def _interval() -> float:
-    import sys
-
-    return 0.1 if sys.stderr.isatty() else 5.0
 
 
 def _plot(table: Any, path: Path) -> str:

@@ -32,6 +32,7 @@ import numpy as np
 
 from ars import atomic
 from ars.cli_args import Arg, ArgError, parse
+from ars.progress import bar_interval
 from sim_eval.maniskill import banks
 from sim_eval.maniskill.fault_mix import (
     DEFAULT_WEIGHTS,
@@ -163,7 +164,7 @@ def _simulate(out: Path, a: BenchmarkArgs, rendered: bool) -> dict:
     t0 = time.perf_counter()
     env = make_env(a.image_size)
     desc = "rendering episodes" if rendered else "simulating episodes"
-    bar = tqdm(todo, desc=desc, unit="ep", disable=not a.progress, mininterval=_interval())
+    bar = tqdm(todo, desc=desc, unit="ep", disable=not a.progress, mininterval=bar_interval())
     try:
         for kind, i in bar:
             s = episode_seed(a.seed, kind, i)
@@ -176,10 +177,6 @@ def _simulate(out: Path, a: BenchmarkArgs, rendered: bool) -> dict:
         env.close()
     spent["seconds"] = round(time.perf_counter() - t0, 2)
     return spent
-
-
-def _interval() -> float:
-    return 0.1 if sys.stderr.isatty() else 5.0
 
 
 def _check_replay(rendered, cached, kind: str, i: int) -> None:

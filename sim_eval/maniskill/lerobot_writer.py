@@ -64,11 +64,15 @@ def write_dataset(
     ds = create_dataset(root, repo_id, fps, features)
     rows: list[dict] = []
     keys = [k for k in features if k != IMAGE_KEY]
-    import sys
+    from ars.progress import bar_interval
 
-    every = 0.1 if sys.stderr.isatty() else 5.0  # a line every few seconds in a log, not one per episode
     bar = tqdm(
-        records, total=total, desc=f"writing {root.name}", unit="ep", disable=not progress, mininterval=every
+        records,
+        total=total,
+        desc=f"writing {root.name}",
+        unit="ep",
+        disable=not progress,
+        mininterval=bar_interval(),
     )
     for episode_index, record in enumerate(bar):
         arrays, task = record.arrays, record.meta.instruction
