@@ -180,6 +180,25 @@ def scorer_params(cfg: Any) -> dict[str, Any]:
     return params
 
 
+def rule_config(cfg: Any) -> Any:
+    """The ``RuleConfig`` of ``cfg.curation`` (random_keep's seed defaults to the run's ``seed``); raises
+    ``RuleError`` naming the key. The curate stage and ``validate`` build it here, so they agree."""
+    from ars.curation.rules import RuleConfig
+
+    c = cfg.curation
+    return RuleConfig(
+        c.rule,
+        c.horizon,
+        c.bins,
+        c.alpha,
+        c.require_positive,
+        c.include_tail,
+        random_ratio=c.random_ratio,
+        # null: the run's seed, so a seed sweep of random_keep draws a different subset per seed
+        random_seed=cfg.seed if c.random_seed is None else c.random_seed,
+    )
+
+
 def register() -> None:
     """Register the schema with Hydra and the ``ars_root`` resolver (the repository folder)."""
     if not OmegaConf.has_resolver("ars_root"):
@@ -222,7 +241,7 @@ def _missing_keys(node: Any, prefix: str = "") -> list[str]:
 
 def validate(cfg: Any) -> None:
     """Check values beyond types; raise ConfigError naming the key."""
-    from ars.curation.rules import RULES, RuleConfig, RuleError
+    from ars.curation.rules import RULES, RuleError
     from ars.lerobot_io import OUTCOME_KINDS, SOURCES
     from ars.scorers import SCORERS, ScorerParamsError, make_scorer
 
@@ -270,16 +289,7 @@ def validate(cfg: Any) -> None:
             raise ConfigError(str(e)) from None
     _choice("curation.rule", c.rule, RULES)
     try:
-        RuleConfig(
-            c.rule,
-            c.horizon,
-            c.bins,
-            c.alpha,
-            c.require_positive,
-            c.include_tail,
-            random_ratio=c.random_ratio,
-            random_seed=cfg.seed if c.random_seed is None else c.random_seed,
-        )
+        rule_config(cfg)
     except RuleError as e:
         raise ConfigError(f"curation: {e}") from None
     for key in ("concurrency", "max_runs"):

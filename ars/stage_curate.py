@@ -19,8 +19,8 @@ import pandas as pd
 
 from ars import atomic, plots
 from ars.batch import score_episodes
-from ars.config import VLM_SCORERS, scorer_params
-from ars.curation.rules import RuleConfig, select
+from ars.config import VLM_SCORERS, rule_config, scorer_params
+from ars.curation.rules import select
 from ars.curve import Curve, densify
 from ars.lerobot_io import DatasetSpec, EpisodeCatalog, OutcomeSpec
 from ars.score_cache import ScoreCache
@@ -77,17 +77,7 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     for name in OUTPUTS:  # a rerun into the same run directory must not leave an older run's files
         (out / name).unlink(missing_ok=True)
     c = cfg.curation
-    rule = RuleConfig(
-        c.rule,
-        c.horizon,
-        c.bins,
-        c.alpha,
-        c.require_positive,
-        c.include_tail,
-        random_ratio=c.random_ratio,
-        # null: the run's seed, so a seed sweep of random_keep draws a different subset per seed
-        random_seed=cfg.seed if c.random_seed is None else c.random_seed,
-    )
+    rule = rule_config(cfg)
     ensure_data(cfg, cfg.progress_bars)
     catalog = open_catalog(cfg)
     if c.scorer.name in VLM_SCORERS:

@@ -66,9 +66,10 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
         path = out / "results" / f"{ckpt.name}.json"
         layout = _layout_path(cfg, step)
         # A finished checkpoint is reused only when it was evaluated on the same states and step cap.
-        same = path.is_file() and _states_key(json.loads(path.read_text()).get("settings")) == key
+        old = json.loads(path.read_text()) if path.is_file() else None
+        same = old is not None and _states_key(old.get("settings")) == key
         if same and (layout is None or check_results_folder(layout, settings)):
-            results.append(json.loads(path.read_text()))
+            results.append(old)
             bar.update(len(states))
             continue
         if env is None:

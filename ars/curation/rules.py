@@ -391,8 +391,8 @@ def _summary(
     failed: list[int],
     use_points: bool,
     scale: int | None,
-    unscored: bool = False,
-    random_report: dict | None = None,
+    unscored: bool,
+    random_report: dict,
 ) -> dict:
     n = len(roll)
     kept = int(roll["kept"].sum()) if n else 0
@@ -409,7 +409,7 @@ def _summary(
         "bins": rule.bins if rule.name == "stage" else None,
         "alpha": rule.alpha if rule.name == "stage" else None,
         "require_positive": rule.require_positive if rule.name == "stage" else None,
-        **(random_report or _random_report(rule, None)),
+        **random_report,
         "include_tail": rule.include_tail,
         "units": f"points/{scale}" if use_points else "float",
         "retained_ratio": (kept / n) if n else None,

@@ -190,28 +190,20 @@ def _check_replay(rendered, cached, kind: str, i: int) -> None:
             )
 
 
-def _episodes_table(out: Path, n: int, rendered: bool):
-    import pandas as pd
-
-    from sim_eval.maniskill.episode_record import load_record
-
-    rows = []
-    for i in range(n):
-        r = load_record(_cache_path(out, "rollout", i, rendered))
-        iv = fault_intervals(r.arrays["segment"])
-        starts = np.arange(max(r.num_frames - HORIZON, 0))
-        rows.append(
-            {
-                "episode_index": i,
-                "scenario": r.meta.faults or "clean",
-                "outcome": r.meta.outcome,
-                "length": r.num_frames,
-                "fault_intervals": json.dumps(iv),
-                "candidate_chunks": int(starts.size),
-                "bad_chunks": int(bad_chunk_mask(starts, HORIZON, iv).sum()),
-            }
-        )
-    return pd.DataFrame(rows)
+def episode_row(index: int, record) -> dict:
+    """One row of ``benchmark_episodes.parquet``: scenario, outcome, length, fault intervals (inclusive
+    frames, JSON) and the candidate and bad chunk counts at ``HORIZON``."""
+    iv = fault_intervals(record.arrays["segment"])
+    starts = np.arange(max(record.num_frames - HORIZON, 0))
+    return {
+        "episode_index": index,
+        "scenario": record.meta.faults or "clean",
+        "outcome": record.meta.outcome,
+        "length": record.num_frames,
+        "fault_intervals": json.dumps(iv),
+        "candidate_chunks": int(starts.size),
+        "bad_chunks": int(bad_chunk_mask(starts, HORIZON, iv).sum()),
+    }
 
 
 def _summary(table) -> dict:
@@ -248,14 +240,25 @@ def build(a: BenchmarkArgs) -> dict:
         _prepare_cache(out, {**key, "image_size": a.image_size}, rendered=True)
         render = _simulate(out, a, rendered=True)
     t0 = time.perf_counter()
+    import pandas as pd
+
     from sim_eval.maniskill.episode_record import load_record
+
+    rows: list[dict] = []
+
+    def records(kind: str, n: int):
+        """The cached records in order; the rollouts' table rows are taken on the way (one read each)."""
+        for i in range(n):
+            record = load_record(_cache_path(out, kind, i, a.render))
+            if kind == "rollout":
+                rows.append(episode_row(i, record))
+            yield record
 
     for kind, n in (("rollout", a.rollouts), ("expert", a.experts)):
         folder, repo_id = KINDS[kind]
-        records = (load_record(_cache_path(out, kind, i, a.render)) for i in range(n))
         size = a.image_size if a.render else None
-        write_dataset(records, out / folder, repo_id, FPS, size, total=n, progress=a.progress)
-    table = _episodes_table(out, a.rollouts, a.render)
+        write_dataset(records(kind, n), out / folder, repo_id, FPS, size, total=n, progress=a.progress)
+    table = pd.DataFrame(rows)
     atomic.write_parquet(out / KINDS["rollout"][0] / EPISODES_TABLE, table)
     write_seconds = round(time.perf_counter() - t0, 2)
     data_seeds = {
