@@ -119,7 +119,6 @@ def main(argv: list[str]) -> int:
             f"hydra.sweep.dir={root / 'runs'}",
             f"eval.bank={data / 'banks' / (a['bank'] + '.json')}",
             f"eval.results={results}",
-            "progress_bars=false",
             *overrides,
         ]
         print("benchmark: " + " ".join(cmd[1:]), flush=True)
