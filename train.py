@@ -1,7 +1,9 @@
 """ARS-Learn entry point: ``python train.py [stages=[curate]] [curation=privileged] [key=value ...]``.
 
-Runs the stages named in ``cfg.stages`` in order, each writing under its own subfolder of the run
-directory, then writes ``report.json`` and ``report.md`` at the top of the run directory.
+Checks the config (every stage's part, before anything runs), builds the embedded dataset when the config
+asks for one (the data step), runs the stages named in ``cfg.stages`` in order, each writing under its own
+subfolder of the run directory and reading only the previous stages' files, then writes ``report.json``
+and ``report.md`` at the top of the run directory.
 """
 
 from __future__ import annotations
@@ -14,16 +16,33 @@ from pathlib import Path
 import hydra
 from omegaconf import DictConfig, OmegaConf
 
-from ars.config import ConfigError, register, validate
+from ars.common.config import ConfigError, register, validate_run
 
 register()
 os.environ.setdefault("SVT_LOG", "1")  # LeRobot's AV1 encoder prints a banner per episode otherwise
 log = logging.getLogger("ars_learn")
 
 
+def validate(cfg: DictConfig) -> None:
+    """Check the whole config (the keys every run has, the dataset and curation, then the parts of the
+    stages that run); raise ConfigError naming the key."""
+    from ars.scoring import run_config as curation_config
+
+    validate_run(cfg)
+    curation_config.validate(cfg)
+    if "train" in cfg.stages:
+        from policy import run_config as train_config
+
+        train_config.validate(cfg)
+    if "evaluate" in cfg.stages:
+        from sim_eval import run_config as eval_config
+
+        eval_config.validate(cfg)
+
+
 def _stage(name: str):
     if name == "curate":
-        from ars import stage_curate
+        from ars.scoring import stage_curate
 
         return stage_curate.run
     if name == "train":
@@ -62,9 +81,9 @@ def _shared_run_dir(cfg: DictConfig) -> tuple[Path, bool]:
 @hydra.main(version_base="1.3", config_path="configs", config_name="config")
 def main(cfg: DictConfig) -> None:
     from ars.curation.rules import RuleError
-    from ars.curve import CurveError
+    from ars.data.curve import CurveError
+    from ars.data.trajectory import TrajectoryError
     from ars.scorers import UnknownScorer
-    from ars.trajectory import TrajectoryError
     from policy.build import PolicyConfigError
     from policy.chunk_pools import PoolError
     from policy.distributed import DistributedError
@@ -79,6 +98,10 @@ def main(cfg: DictConfig) -> None:
         resolved = OmegaConf.to_container(cfg, resolve=True)
         resolved["run_dir"] = str(run_dir)
         results = {}
+        if "curate" in cfg.stages and is_main:
+            from sim_eval import dataset_build
+
+            dataset_build.build(cfg)
         for name in cfg.stages:
             log.info("stage %s -> %s", name, run_dir / name)
             results[name] = _stage(name)(cfg, run_dir)
@@ -89,7 +112,7 @@ def main(cfg: DictConfig) -> None:
             results["vanilla baseline"] = vanilla_baseline.run(cfg, run_dir, results["evaluate"])
         if not is_main:
             return
-        from ars import run_report
+        from ars.reports import run_report
 
         js, md = run_report.write(run_dir, resolved, results)
     except (

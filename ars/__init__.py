@@ -1,5 +1,80 @@
-"""Progress estimation and chunk curation.
+"""ARS-Learn's progress estimation and chunk curation: the lowest of the project's packages.
 
-The pure core (curves, curation rules, privileged progress, metrics) imports neither torch nor lerobot;
-LeRobot dataset access lives in :mod:`ars.lerobot_io` only.
+Layers: ``ars.common`` (utilities every package may import) < the rest of ``ars`` < ``policy`` <
+``sim_eval``; ``real_robot`` uses only ``ars.common``; ``train.py`` sits on top. Nothing in ``ars``
+imports ``policy``, ``sim_eval`` or ``real_robot``. Inside ``ars`` each subpackage may import the
+ones listed before it (and itself), never a later one:
+
+- ``common``: config schemas and composing, CLI arguments, atomic writes, progress-bar pacing.
+- ``data``: trajectories, progress curves, episode scores, progress and candidate tables, and LeRobot
+  dataset access (``data.lerobot_io``, the only module of ``ars`` that imports lerobot).
+- ``metrics``: reward-quality metrics (pure). ``vlm``: the OpenAI-compatible client, the only code that
+  talks to the network, and the endpoint preflight.
+- ``harness``: the ARS harness (timeline, evidence, checks, progress state, tools; pure).
+- ``curation``: selection rules over progress curves (pure) and ``python -m ars.curation``.
+- ``agent``: the ARS agents: a session over the harness, the tool-calling loop, prompts, media
+  retention, references.
+- ``scorers``: the scorer role and its registry (ARS, privileged, GVL, TOPReward, external curves, the
+  simulator-oracle test double). ``reports``: plots, timeline views, usage tables, the run report.
+- ``scoring``: batch scoring (leases, score cache), the curate stage and the run-config checks of the
+  dataset and curation.
+
+The modules left at the top are command lines (``python -m ars.score``, ``ars.preflight``,
+``ars.show_episode``) that only parse and call.
+
+For scripts, the names below are the stable public API (imported on first use, so ``import ars`` is
+cheap and loads neither torch nor lerobot)::
+
+    from ars import open_session, Trajectory, make_scorer, RuleConfig, select
 """
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+_EXPORTS = {
+    # data
+    "Trajectory": "ars.data.trajectory",
+    "TrajectoryError": "ars.data.trajectory",
+    "EpisodeKey": "ars.data.trajectory",
+    "Curve": "ars.data.curve",
+    "EpisodeScore": "ars.data.episode_score",
+    "DatasetSpec": "ars.data.lerobot_io",
+    "OutcomeSpec": "ars.data.lerobot_io",
+    "EpisodeCatalog": "ars.data.lerobot_io",
+    # the ARS agent
+    "open_session": "ars.agent.session",
+    "Session": "ars.agent.session",
+    "run_session": "ars.agent.loop",
+    # scorers
+    "SCORERS": "ars.scorers",
+    "Scorer": "ars.scorers",
+    "make_scorer": "ars.scorers",
+    "UnknownScorer": "ars.scorers",
+    "ScorerParamsError": "ars.scorers",
+    # selection rules
+    "RULES": "ars.curation.rules",
+    "RuleConfig": "ars.curation.rules",
+    "RuleError": "ars.curation.rules",
+    "Selection": "ars.curation.rules",
+    "select": "ars.curation.rules",
+    # the VLM endpoint
+    "VLMConfig": "ars.vlm.config",
+    "VLMClient": "ars.vlm.client",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'ars' has no attribute {name!r}; public names: {', '.join(__all__)}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value  # later look-ups skip __getattr__
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -17,52 +17,14 @@ import sys
 from pathlib import Path
 
 
-def estimate(cfg) -> str:
-    """The dry-run line for an ARS run: episodes x the paper's mean queries per trajectory (24.9 on
-    LIBERO-Long, ``tab:ars-agent-usage``), one new image per query, the opening video re-sent."""
-    from ars.config import scorer_params
-    from ars.harness.settings import HarnessSettings
-    from ars.stage_curate import open_catalog
-    from ars.vlm.config import VLMConfig
-    from ars.vlm.run_estimate import estimate_run_tokens
-
-    params = scorer_params(cfg)
-    vlm = VLMConfig.from_dict({k: v for k, v in params["vlm"].items() if k != "name"})
-    h = HarnessSettings(**(params.get("harness") or {}))
-    cat = open_catalog(cfg)
-    keys = cat.keys()
-    trajs = [cat.open(k) for k in keys]
-    rollouts = [t for t in trajs if cfg.curation.score_demos or t.source == "rollout"]
-    if not rollouts:
-        return "estimate: nothing to score"
-    mean_frames = sum(t.n_frames for t in rollouts) / len(rollouts)
-    size = rollouts[0].size
-    side = h.clip_max_side
-    scale = min(1.0, side / max(size))
-    est = estimate_run_tokens(
-        len(rollouts),
-        25,
-        1,
-        (max(1, round(size[0] * scale)), max(1, round(size[1] * scale))),
-        1500,
-        fixed_images=int(min(mean_frames, h.initial_video_max_frames)),
-        family=vlm.token_family,
-        min_pixels=vlm.min_pixels,
-        max_pixels=vlm.max_pixels,
-    )
-    line = est.summary()
-    if vlm.token_budget is not None and est.total_tokens > vlm.token_budget:
-        line += f"\nWARNING: above vlm.token_budget={vlm.token_budget:,}; the run will stop when it is spent"
-    return line
-
-
 def main(argv: list[str] | None = None) -> int:
     from hydra.errors import HydraException
     from omegaconf import OmegaConf
 
-    from ars import stage_curate
-    from ars.cli_args import split_own
-    from ars.config import REPO_ROOT, ConfigError, compose, validate
+    from ars.common.cli_args import split_own
+    from ars.common.config import REPO_ROOT, ConfigError, compose, validate_run
+    from ars.scoring import run_config, stage_curate
+    from ars.scoring.dry_run import estimate
 
     own, overrides = split_own(list(sys.argv[1:] if argv is None else argv), ("out", "dry_run"))
     try:
@@ -74,7 +36,8 @@ def main(argv: list[str] | None = None) -> int:
     OmegaConf.set_struct(cfg, False)
     cfg.run_dir = str(out)
     try:
-        validate(cfg)
+        validate_run(cfg)
+        run_config.validate(cfg)
         if own.get("dry_run", "false").lower() in ("1", "true", "yes"):
             if cfg.curation.scorer.name != "ars" or (cfg.vlm or {}).get("name") == "sim_oracle":
                 print(

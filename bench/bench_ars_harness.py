@@ -33,8 +33,8 @@ def _pct(xs: list[float]) -> str:
 def bench_inspect(tmp: Path) -> None:
     from factories import TASK_A, make_dataset
 
-    from ars.lerobot_io import DatasetSpec, LeRobotEpisodes, OutcomeSpec
-    from ars.session import open_session
+    from ars.agent.session import open_session
+    from ars.data.lerobot_io import DatasetSpec, LeRobotEpisodes, OutcomeSpec
 
     root = make_dataset(tmp / "long", [dict(n=520, task=TASK_A)], repo_id="bench/long", image_size=256)
     traj = LeRobotEpisodes(
@@ -63,10 +63,10 @@ def bench_inspect(tmp: Path) -> None:
 def bench_harness_time(tmp: Path) -> None:
     from factories import TASK_A, make_dataset
 
-    from ars.agent_loop import run_session
-    from ars.lerobot_io import DatasetSpec, LeRobotEpisodes, OutcomeSpec
-    from ars.session import open_session
-    from ars.sim_oracle import SimOracleClient
+    from ars.agent.loop import run_session
+    from ars.agent.session import open_session
+    from ars.data.lerobot_io import DatasetSpec, LeRobotEpisodes, OutcomeSpec
+    from ars.scorers.sim_oracle import SimOracleClient
 
     root = make_dataset(tmp / "mid", [dict(n=390, task=TASK_A)], repo_id="bench/mid", image_size=128)
     traj = LeRobotEpisodes(
@@ -87,7 +87,7 @@ def bench_harness_time(tmp: Path) -> None:
 
 
 def bench_retention() -> None:
-    from ars.media_retention import MediaSlot, retain
+    from ars.agent.media_retention import MediaSlot, retain
     from ars.vlm.messages import image_part
     from ars.vlm.tokens import count_message_tokens, get_family
 

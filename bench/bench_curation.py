@@ -12,7 +12,7 @@ import time
 import numpy as np
 
 from ars.curation.rules import RuleConfig, select
-from ars.curve import Curve
+from ars.data.curve import Curve
 
 
 def synthetic(n_episodes: int, n_frames: int, seed: int = 0) -> list[Curve]:

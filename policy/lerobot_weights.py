@@ -25,9 +25,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ars import atomic
-from ars.cli_args import Arg, parse_or_exit
-from ars.curve import densify
+from ars.common import atomic
+from ars.common.cli_args import Arg, parse_or_exit
+from ars.data.curve import densify
 
 
 def weights_table(

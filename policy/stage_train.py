@@ -12,7 +12,7 @@ from typing import Any
 import pandas as pd
 from omegaconf import OmegaConf
 
-from ars import atomic
+from ars.common import atomic
 from policy.build import build_policy
 from policy.chunk_pools import ChunkPools, PoolError
 from policy.state_chunks import ENV_STATE, STATE, StateChunks, load_columns

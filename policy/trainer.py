@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from ars import atomic
+from ars.common import atomic
 from policy.chunk_pools import ChunkPools
 from policy.sampler import StratifiedSampler
 from policy.state_chunks import StateChunks
@@ -148,7 +148,7 @@ def train(out: Path, built: Any, pools: ChunkPools, chunks: StateChunks, s: Trai
     writer = SummaryWriter(str(out / "tb")) if main else None
     model.train()
     t0 = time.perf_counter()
-    from ars.progress import bar_interval
+    from ars.common.progress import bar_interval
 
     bar = tqdm(
         total=s.steps,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ars import atomic
+from ars.common import atomic
 from real_robot.summary import Summary
 
 

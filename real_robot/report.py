@@ -6,7 +6,7 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
-from ars import atomic
+from ars.common import atomic
 from real_robot import times
 from real_robot.store import TrialStore
 from real_robot.summary import ConfigOutcomes, Summary, latex_table

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from sqlalchemy.exc import OperationalError
 
-from ars import atomic
+from ars.common import atomic
 from real_robot import times
 from real_robot.console import Console
 from real_robot.protocol import VERDICT_HELP, Verdict, decide, parse_verdict

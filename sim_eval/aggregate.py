@@ -21,8 +21,8 @@ import re
 import sys
 from pathlib import Path
 
-from ars import atomic
-from ars.cli_args import Arg, parse_or_exit
+from ars.common import atomic
+from ars.common.cli_args import Arg, parse_or_exit
 from sim_eval.seed_summary import aggregate
 
 BASELINE = "vanilla"

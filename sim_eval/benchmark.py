@@ -21,7 +21,7 @@ import sys
 import time
 from pathlib import Path
 
-from ars.cli_args import Arg, ArgError, parse, split_own
+from ars.common.cli_args import Arg, ArgError, parse, split_own
 from sim_eval.benchmark_report import METHODS
 
 OWN = {
@@ -91,7 +91,7 @@ def main(argv: list[str]) -> int:
     except ArgError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    from ars.config import compose
+    from ars.common.config import compose
     from sim_eval.maniskill.benchmark_data import BenchmarkArgs, build
 
     cfg = compose(["experiment=maniskill_curation", *overrides])

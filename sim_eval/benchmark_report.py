@@ -25,8 +25,8 @@ from typing import Any
 
 import numpy as np
 
-from ars import atomic
-from ars.cli_args import Arg, parse_or_exit
+from ars.common import atomic
+from ars.common.cli_args import Arg, parse_or_exit
 from sim_eval import paired_stats
 from sim_eval.aggregate import ResultError, collect, per_seed
 

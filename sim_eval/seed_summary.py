@@ -15,8 +15,8 @@ import statistics
 import sys
 from pathlib import Path
 
-from ars import atomic
-from ars.cli_args import Arg, parse_or_exit
+from ars.common import atomic
+from ars.common.cli_args import Arg, parse_or_exit
 
 
 def aggregate(rows: list[dict]) -> dict[str, dict]:

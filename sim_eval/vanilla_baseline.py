@@ -15,7 +15,7 @@ from typing import Any
 import pandas as pd
 from omegaconf import open_dict
 
-from ars import atomic
+from ars.common import atomic
 
 FOLDER = "baseline_vanilla"
 

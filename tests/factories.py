@@ -144,7 +144,7 @@ def datasets_override(
 
 def compose_config(overrides: list[str]):
     """The project's Hydra config composed in-process (no run directory is created)."""
-    from ars.config import compose
+    from ars.common.config import compose
 
     return compose(overrides)
 
@@ -154,8 +154,8 @@ def curate_on_fixture(tiny_data, tmp_path, overrides: list[str]):
     into ``tmp_path/run``; returns (config, stage result)."""
     from omegaconf import OmegaConf
 
-    from ars import stage_curate
-    from ars.config import validate
+    from ars.scoring import stage_curate
+    from train import validate
 
     cfg = compose_config(
         [

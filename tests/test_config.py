@@ -7,7 +7,8 @@ from pathlib import Path
 import pytest
 from hydra import compose, initialize_config_dir
 
-from ars.config import REPO_ROOT, ConfigError, register, validate
+from ars.common.config import REPO_ROOT, ConfigError, register
+from train import validate
 
 CONFIGS = REPO_ROOT / "configs"
 register()
@@ -182,7 +183,7 @@ def test_launcher_configs_compose(launcher):
 
 
 def test_random_keep_preset_composes_and_validates():
-    from ars.config import compose as ars_compose
+    from ars.common.config import compose as ars_compose
 
     cfg = ars_compose(["curation=random_keep"])
     validate(cfg)

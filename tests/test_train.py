@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 from factories import datasets_override
 
-from ars.config import REPO_ROOT
+from ars.common.config import REPO_ROOT
 
 
 def _run(tiny_data, tmp_path, run, *extra):

@@ -1,4 +1,7 @@
-"""Chunk curation: selection rules over progress curves (pure) and the ``python -m ars.curation`` CLI."""
+"""Chunk curation: selection rules over progress curves (pure) and the ``python -m ars.curation`` CLI.
+
+May import ``ars.common`` and ``ars.data`` (curves and progress tables).
+"""
 
 from ars.curation.rules import RULES, SELECTION_COLUMNS, RuleConfig, RuleError, Selection, select
 

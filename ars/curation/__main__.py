@@ -1,6 +1,6 @@
 """``python -m ars.curation progress=IN.parquet horizon=H rule=zero|stage|random_keep|none ... out=OUT``
 
-Reads a progress table (see :mod:`ars.progress_table`), applies the rule, writes the selection table
+Reads a progress table (see :mod:`ars.data.progress_table`), applies the rule, writes the selection table
 (``episode_index, frame_index, progress, delta, kept, source``) to ``out`` and its summary to
 ``<out without .parquet>.summary.json``. Demo rows (``source == "demo"``) are always kept. The stage rule
 takes ``bins=``, ``alpha=``, ``require_positive=``; random_keep takes ``random_ratio=`` and ``random_seed=``.
@@ -12,10 +12,11 @@ import json
 import sys
 from pathlib import Path
 
-from ars import atomic, progress_table
-from ars.cli_args import Arg, parse_or_exit
+from ars.common import atomic
+from ars.common.cli_args import Arg, parse_or_exit
 from ars.curation.rules import RULES, RuleConfig, RuleError, select
-from ars.curve import CurveError
+from ars.data import progress_table
+from ars.data.curve import CurveError
 
 SPEC = {
     "progress": Arg(str, help="input progress parquet"),

@@ -15,7 +15,7 @@ from fractions import Fraction
 import numpy as np
 import pandas as pd
 
-from ars.curve import Curve
+from ars.data.curve import Curve
 
 RULES = ("none", "success_only", "zero", "stage", "random_keep")
 

@@ -5,12 +5,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+from ars.data.trajectory import Trajectory
 from ars.harness.evidence import EvidenceLog
 from ars.harness.progress import ProgressCurve
 from ars.harness.settings import HarnessSettings
 from ars.harness.timeline import Timeline
 from ars.harness.workflows import Workflow
-from ars.trajectory import Trajectory
 
 
 @dataclass

@@ -10,8 +10,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ars import atomic
-from ars.cli_args import Arg, parse_or_exit
+from ars.common import atomic
+from ars.common.cli_args import Arg, parse_or_exit
 from ars.metrics import table
 from ars.metrics.report import evaluate, format_table
 from ars.metrics.series import MetricsInputError

@@ -1,11 +1,19 @@
-"""Progress scorers and their registry. ``make_scorer(name, **params)`` fails with the known names."""
+"""Progress scorers and their registry. ``make_scorer(name, **params)`` fails with the known names.
+
+Scorers fill one slot (``Scorer.score(trajectory) -> EpisodeScore``): ``ars`` (the agents of
+``ars.agent`` against a VLM), ``privileged`` (simulator-state progress, ``app:privileged-progress``),
+``gvl``, ``topreward`` and ``external`` (another reward model's curves from a file). The VLM baselines'
+prompts, the task-hints files they share with ARS, and the simulator oracle (a scripted TEST DOUBLE of a
+VLM, for offline runs) live here too. May import ``ars.common``, ``ars.data``, ``ars.metrics``,
+``ars.vlm``, ``ars.harness`` and ``ars.agent``.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from typing import Any
 
-from ars.scorers.base import EpisodeScore, Scorer
+from ars.scorers.base import Scorer
 from ars.scorers.privileged import PrivilegedScorer
 
 
@@ -61,4 +69,4 @@ def make_scorer(name: str, **params: Any) -> Scorer:
         raise ScorerParamsError(f"curation.scorer.params for scorer {name!r}: {e}") from None
 
 
-__all__ = ["SCORERS", "EpisodeScore", "Scorer", "ScorerParamsError", "UnknownScorer", "make_scorer"]
+__all__ = ["SCORERS", "Scorer", "ScorerParamsError", "UnknownScorer", "make_scorer"]

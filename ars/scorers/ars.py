@@ -17,17 +17,17 @@ import json
 from dataclasses import asdict
 from typing import Any
 
-from ars import prompts
-from ars.agent_loop import LoopSettings, run_session
-from ars.candidate_table import CandidateTable
+from ars.agent import prompts
+from ars.agent.loop import LoopSettings, run_session
+from ars.agent.references import load_references, reference_media
+from ars.agent.session import open_session
+from ars.data.candidate_table import CandidateTable
+from ars.data.episode_score import EpisodeScore
+from ars.data.trajectory import Trajectory
 from ars.harness.settings import HarnessSettings
 from ars.harness.tools import TOOLS
 from ars.harness.workflows import get_workflow
-from ars.references import load_references, reference_media
-from ars.scorers.base import EpisodeScore
-from ars.session import open_session
-from ars.task_hints import load_hints
-from ars.trajectory import Trajectory
+from ars.scorers.task_hints import load_hints
 
 ORACLE = "sim_oracle"
 
@@ -114,13 +114,13 @@ class ArsScorer:
         concurrency cap and token budget hold per endpoint and run) or, for a lone ``score`` call, made for
         it. With ``vlm.extra_endpoints`` episodes are spread over the endpoints by episode index."""
         if self.endpoints is None:
-            from ars.sim_oracle import SimOracleClient
+            from ars.scorers.sim_oracle import SimOracleClient
 
             return SimOracleClient(trajectory)
         return self.endpoints.client(trajectory, shared)
 
     async def aclose(self) -> None:
-        """Close the batch's shared clients (``ars.batch`` calls this when a batch ends)."""
+        """Close the batch's shared clients (``ars.scoring.batch`` calls this when a batch ends)."""
         if self.endpoints is not None:
             await self.endpoints.aclose()
 
@@ -141,7 +141,7 @@ class ArsScorer:
         """Up to ``max_attempts`` runs; usage sums over all of them. Endpoint failures (unreachable, 4xx,
         budget spent) end the attempts and are marked ``extra.infrastructure`` so batch reruns retry the
         episode without counting it against ``curation.max_runs``."""
-        from ars.agent_loop import UsageTap
+        from ars.agent.loop import UsageTap
         from ars.vlm.errors import BudgetExceeded, VLMError
 
         candidate = await self._candidate(trajectory)

@@ -26,10 +26,10 @@ from typing import Any
 
 import numpy as np
 
+from ars.data.episode_score import EpisodeScore
+from ars.data.trajectory import Trajectory
 from ars.metrics.normalization import normalize
 from ars.metrics.series import MetricsInputError
-from ars.scorers.base import EpisodeScore
-from ars.trajectory import Trajectory
 
 # model -> its default output convention (a name in ars.metrics.normalization.CONVENTIONS)
 MODELS = {

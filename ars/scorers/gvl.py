@@ -20,14 +20,14 @@ from __future__ import annotations
 import asyncio
 from typing import Any
 
-from ars import baseline_prompts as bp
+from ars.data.episode_score import EpisodeScore
+from ars.data.trajectory import Trajectory
 from ars.harness.evidence import sample_frames
+from ars.scorers import baseline_prompts as bp
 from ars.scorers import gvl_prompt as gp
-from ars.scorers.base import EpisodeScore
 from ars.scorers.params import check_int, digest
+from ars.scorers.task_hints import load_hints
 from ars.scorers.vlm_endpoint import Endpoints, encode_frames
-from ars.task_hints import load_hints
-from ars.trajectory import Trajectory
 from ars.vlm.usage import add_reply_usage
 
 AGENT = "gvl"

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from ars import baseline_prompts as bp
+from ars.scorers import baseline_prompts as bp
 
 ORDERS = tuple(bp.GVL_ORDER)
 

@@ -23,10 +23,10 @@ from dataclasses import asdict
 
 import numpy as np
 
-from ars.scorers.base import EpisodeScore
+from ars.data.episode_score import EpisodeScore
+from ars.data.trajectory import Trajectory, TrajectoryError
 from ars.scorers.goal_progress import GOALS_FEATURE, GoalParams, goals_progress
 from ars.scorers.placement import PlacementParams, lift_score, placement_score, reach_score
-from ars.trajectory import Trajectory, TrajectoryError
 
 
 def region_distance(

@@ -20,14 +20,14 @@ import asyncio
 import math
 from typing import Any
 
-from ars import baseline_prompts as bp
+from ars.data.episode_score import EpisodeScore
+from ars.data.trajectory import Trajectory
 from ars.metrics.normalization import TOPREWARD_FLOOR
+from ars.scorers import baseline_prompts as bp
 from ars.scorers import topreward_plan as tp
-from ars.scorers.base import EpisodeScore
 from ars.scorers.params import check_int, digest
+from ars.scorers.task_hints import load_hints
 from ars.scorers.vlm_endpoint import Endpoints, encode_frames
-from ars.task_hints import load_hints
-from ars.trajectory import Trajectory
 from ars.vlm.usage import add_reply_usage
 
 AGENT = "topreward"

@@ -27,9 +27,9 @@ from typing import Any
 
 import numpy as np
 
-from ars import baseline_prompts as bp
 from ars.harness.evidence import sample_frames
 from ars.metrics.normalization import TOPREWARD_FLOOR, normalize
+from ars.scorers import baseline_prompts as bp
 from ars.vlm.reply import TokenLogprob
 
 ANSWER = "True"

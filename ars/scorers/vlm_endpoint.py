@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from ars.trajectory import Trajectory
+from ars.data.trajectory import Trajectory
 from ars.vlm.client import VLMClient
 from ars.vlm.config import VLMConfig
 
@@ -62,7 +62,7 @@ class Endpoints:
             await client.aclose()
 
     async def aclose(self) -> None:
-        """Close the shared clients (``ars.batch`` calls the scorer's ``aclose`` when a batch ends)."""
+        """Close the shared clients (``ars.scoring.batch`` calls ``aclose`` when a batch ends)."""
         for client in self._shared.values():
             await client.aclose()
         self._shared = {}

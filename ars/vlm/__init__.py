@@ -5,9 +5,9 @@
   token log-probs (``top_logprobs``).
 - :mod:`ars.vlm.messages`: image/text parts, tool results (with the media-fallback layout), assistant turns.
 - :mod:`ars.vlm.tokens`: pure Qwen-VL token estimates; :mod:`ars.vlm.run_estimate`: dry-run totals.
-- ``python -m ars.preflight vlm=NAME``: checks an endpoint before a long run.
+- :mod:`ars.vlm.preflight`: the endpoint checks behind ``python -m ars.preflight vlm=NAME``.
 
-Only this package talks to the network for the ARS harness; the harness core stays pure.
+The only package of the project that talks to the network. May import ``ars.common`` only.
 """
 
 from ars.vlm.errors import (

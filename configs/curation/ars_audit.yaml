@@ -6,12 +6,12 @@ scorer:
   params:
     workflow: full       # full | single_context | no_verification | no_inspection_no_verification
     use_outcome: false
-    references: null     # a references file (see ars/references.py)
+    references: null     # a references file (see ars/agent/references.py)
     candidate_scorer: privileged   # the curve ARS audits (another registered scorer)
-    hints: null          # a task-hints file (see ars/task_hints.py)
+    hints: null          # a task-hints file (see ars/scorers/task_hints.py)
     max_attempts: 2      # runs per trajectory before it is marked failed
     harness: {}          # ars/harness/settings.py
-    loop: {}             # ars/agent_loop.py LoopSettings
+    loop: {}             # ars/agent/loop.py LoopSettings
 rule: zero
 horizon: 10
 bins: 8

@@ -8,10 +8,10 @@ scorer:
     use_outcome: false
     references: ${ars_root:}/configs/references/maniskill_demo.yaml
     candidate_scorer: null
-    hints: null          # a task-hints file (see ars/task_hints.py)
+    hints: null          # a task-hints file (see ars/scorers/task_hints.py)
     max_attempts: 2      # runs per trajectory before it is marked failed
     harness: {}          # ars/harness/settings.py
-    loop: {}             # ars/agent_loop.py LoopSettings
+    loop: {}             # ars/agent/loop.py LoopSettings
 rule: stage
 horizon: 10
 bins: 8

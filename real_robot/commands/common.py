@@ -9,7 +9,7 @@ import socket
 import sys
 from pathlib import Path
 
-from ars.cli_args import Arg
+from ars.common.cli_args import Arg
 from real_robot.store import StoreError, TrialStore
 
 DB_ENV = "ARS_REAL_ROBOT_DB"

@@ -15,7 +15,7 @@ from __future__ import annotations
 import json
 import sys
 
-from ars.cli_args import Arg, parse_or_exit
+from ars.common.cli_args import Arg, parse_or_exit
 from real_robot.commands.common import DB_ARG, StoreError, default_cell, default_operator, fail, open_store
 from real_robot.records import DECIDERS, OUTCOMES, RecordError, SessionSpec, TrialRecord
 

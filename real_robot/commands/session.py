@@ -13,7 +13,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ars.cli_args import Arg, parse_or_exit
+from ars.common.cli_args import Arg, parse_or_exit
 from real_robot.commands.common import (
     DB_ARG,
     LIMITS,

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import sys
 
-from ars.cli_args import parse_or_exit
+from ars.common.cli_args import parse_or_exit
 from real_robot.commands.common import DB_ARG, StoreError, fail, open_store
 from real_robot.trial_queue import PlanQueue
 

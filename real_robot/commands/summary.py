@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import sys
 
-from ars.cli_args import Arg, parse_or_exit
+from ars.common.cli_args import Arg, parse_or_exit
 from real_robot.commands.common import DB_ARG, StoreError, fail, open_store, output_dir
 from real_robot.report import groups, write_summary
 from real_robot.summary import summarize, text_table

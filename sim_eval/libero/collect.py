@@ -25,8 +25,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ars import atomic
-from ars.cli_args import Arg, parse_or_exit
+from ars.common import atomic
+from ars.common.cli_args import Arg, parse_or_exit
 from ars.scorers.goal_progress import GOAL_WIDTH, GOALS_FEATURE, MAX_GOALS
 from sim_eval.libero import evaluate as ev
 from sim_eval.libero.goal_probe import GoalProbe

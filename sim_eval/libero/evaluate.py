@@ -24,8 +24,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ars import atomic
-from ars.cli_args import Arg, parse_or_exit
+from ars.common import atomic
+from ars.common.cli_args import Arg, parse_or_exit
 from sim_eval.libero.runtime import LiberoUnavailable, prepare
 from sim_eval.libero.suites import Suite, get_suite
 

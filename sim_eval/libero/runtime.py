@@ -47,7 +47,7 @@ def prepare() -> Path:
         }.items()
     )
     if not cfg.is_file() or cfg.read_text() != text:
-        from ars import atomic
+        from ars.common import atomic
 
         atomic.write_text(cfg, text)
     os.environ["LIBERO_CONFIG_PATH"] = str(CONFIG_DIR)

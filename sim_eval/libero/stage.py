@@ -19,26 +19,13 @@ from pathlib import Path
 from typing import Any
 
 from sim_eval.checkpoint_results import best_checkpoint
-
-
-def checkpoint_steps(steps: list[int], every: int, which: str) -> list[int]:
-    """The steps to evaluate: multiples of ``every`` plus the last (``which=all``), or the last only."""
-    if not steps:
-        return []
-    last = max(steps)
-    if which == "last":
-        return [last]
-    return sorted({s for s in steps if s % every == 0} | {last})
-
-
-def finished_checkpoints(ckdir: Path) -> dict[int, Path]:
-    """{step: pretrained_model folder} of a run's complete checkpoints (``<step>/pretrained_model`` with
-    its config.json; the trainer renames a checkpoint into place only when it is written)."""
-    return {
-        int(p.name): p / "pretrained_model"
-        for p in Path(ckdir).iterdir()
-        if p.name.isdigit() and (p / "pretrained_model" / "config.json").is_file()
-    }
+from sim_eval.run_files import (
+    checkpoint_steps,
+    checkpoints_dir,
+    curated_dir,
+    finished_checkpoints,
+    retained_ratio,
+)
 
 
 def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
@@ -46,8 +33,6 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     from sim_eval.libero.evaluate import evaluate_checkpoint, parse_tasks
     from sim_eval.libero.runtime import prepare
     from sim_eval.libero.suites import get_suite
-    from sim_eval.libero.sweep import retained_ratio
-    from sim_eval.stage_evaluate import checkpoints_dir
 
     e, lib = cfg.eval, cfg.eval.libero
     suite, tasks = get_suite(lib.suite), parse_tasks(lib.tasks)
@@ -58,8 +43,7 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     out = Path(run_dir) / "evaluate"
     results_root = Path(lib.results) if lib.results else out / "libero"
     where = results_root / method / f"seed_{seed}"
-    curated = Path(cfg.curate.from_run) if cfg.curate.from_run else Path(run_dir)
-    extra = {"retained": retained_ratio(curated), "run": str(run_dir)}
+    extra = {"retained": retained_ratio(curated_dir(cfg, run_dir)), "run": str(run_dir)}
     results = []
     for step in checkpoint_steps(sorted(found), lib.every, e.checkpoints):
         r, _ = evaluate_checkpoint(
@@ -98,7 +82,7 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
         "seed": e.seed,
         "plot": str(png) if png else None,
     }
-    from ars import atomic
+    from ars.common import atomic
 
     atomic.write_json(out / "summary.json", summary)
     return {**summary, "markdown": _markdown(summary)}

@@ -20,7 +20,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from ars.cli_args import Arg, parse_or_exit
+from ars.common.cli_args import Arg, parse_or_exit
+from sim_eval.run_files import checkpoint_steps, finished_checkpoints, retained_ratio
 
 
 @dataclass(frozen=True)
@@ -49,8 +50,6 @@ def pending(runs: Path, results: Path, every: int) -> list[Pending]:
     """Finished checkpoints without a result file, in (method, seed, step) order: steps that are
     multiples of ``every``, and each run's last finished checkpoint (the final-checkpoint diagnostic;
     while training goes on, that is the newest one so far)."""
-    from sim_eval.libero.stage import checkpoint_steps, finished_checkpoints
-
     out = []
     for ckpts in sorted(Path(runs).glob("**/train/checkpoints")):
         ident = run_identity(ckpts.parent.parent)
@@ -62,14 +61,6 @@ def pending(runs: Path, results: Path, every: int) -> list[Pending]:
             if not (p.out(results) / f"step_{step}.json").is_file():
                 out.append(p)
     return sorted(out, key=lambda p: (p.method, p.seed, p.step))
-
-
-def retained_ratio(run_dir: Path) -> float | None:
-    """The run's retained chunk ratio from ``<run>/curate/summary.json`` (None when absent)."""
-    import json
-
-    summary = Path(run_dir) / "curate" / "summary.json"
-    return json.loads(summary.read_text()).get("retained_ratio") if summary.is_file() else None
 
 
 def main(argv: list[str]) -> int:

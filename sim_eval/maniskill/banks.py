@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ars import atomic
+from ars.common import atomic
 
 BANK_CODES = {"dev": 4, "test": 5}  # data generation uses 1 (demo), 2 (rollout); eval_seed uses 3
 

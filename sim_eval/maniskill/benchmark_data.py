@@ -30,9 +30,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ars import atomic
-from ars.cli_args import Arg, ArgError, parse
-from ars.progress import bar_interval
+from ars.common import atomic
+from ars.common.cli_args import Arg, ArgError, parse
+from ars.common.progress import bar_interval
 from sim_eval.maniskill import banks
 from sim_eval.maniskill.fault_mix import (
     DEFAULT_WEIGHTS,

@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from ars import atomic
+from ars.common import atomic
 
 
 class ResultsError(ValueError):

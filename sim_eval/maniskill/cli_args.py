@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from ars.cli_args import Arg, ArgError, parse
+from ars.common.cli_args import Arg, ArgError, parse
 
 __all__ = ["ArgError", "GenerateArgs", "parse_args"]
 

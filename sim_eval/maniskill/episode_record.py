@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ars import atomic
+from ars.common import atomic
 from sim_eval.maniskill.features import IMAGE_KEY, NUMERIC_KEYS, SUCCESS_KEY
 
 _META_KEY = "__meta__"

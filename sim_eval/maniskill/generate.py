@@ -18,7 +18,7 @@ from collections import Counter
 from collections.abc import Iterator
 from pathlib import Path
 
-from ars.atomic import write_json
+from ars.common.atomic import write_json
 from sim_eval.maniskill.cli_args import ArgError, GenerateArgs, parse_args
 from sim_eval.maniskill.episode_record import EpisodeRecord, load_record, save_record
 from sim_eval.maniskill.features import FPS

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from ars import atomic
+from ars.common import atomic
 from sim_eval.maniskill.episode_record import EpisodeRecord
 from sim_eval.maniskill.features import IMAGE_KEY, lerobot_features
 
@@ -64,7 +64,7 @@ def write_dataset(
     ds = create_dataset(root, repo_id, fps, features)
     rows: list[dict] = []
     keys = [k for k in features if k != IMAGE_KEY]
-    from ars.progress import bar_interval
+    from ars.common.progress import bar_interval
 
     bar = tqdm(
         records,

@@ -53,7 +53,7 @@ def load_policy(pretrained: Path) -> tuple[Any, Any, Any]:
 def write_video(frames: list[np.ndarray], path: Path, fps: int) -> Path:
     import av
 
-    from ars import atomic
+    from ars.common import atomic
 
     def write(tmp: Path) -> None:
         with av.open(str(tmp), "w", format="mp4") as c:

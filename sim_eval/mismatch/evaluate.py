@@ -25,8 +25,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ars import atomic
-from ars.cli_args import split_own
+from ars.common import atomic
+from ars.common.cli_args import split_own
 
 OWN_KEYS = ("scorer", "data", "out", "label", "size")
 USAGE = "python -m sim_eval.mismatch scorer=PRESET [vlm=...] [data=DIR] [out=DIR] [label=NAME] [size=N]"
@@ -117,12 +117,11 @@ def plot_curves(pred: pd.DataFrame, path: Path, title: str) -> Path:
 
 
 def run(cfg: Any, data: Path, out: Path, label: str, size: int | None) -> dict:
-    from ars.config import scorer_params
     from ars.metrics import table as metrics_table
     from ars.metrics.report import evaluate
-    from ars.score_cache import ScoreCache
     from ars.scorers import make_scorer
-    from ars.stage_curate import score_configured
+    from ars.scoring.run_config import score_configured, scorer_params
+    from ars.scoring.score_cache import ScoreCache
     from sim_eval.mismatch.samples import Benchmark
 
     bench = Benchmark(data)
@@ -175,7 +174,7 @@ def run(cfg: Any, data: Path, out: Path, label: str, size: int | None) -> dict:
 def main(argv: list[str] | None = None) -> int:
     from hydra.errors import HydraException
 
-    from ars.config import ConfigError, compose
+    from ars.common.config import ConfigError, compose
     from ars.metrics.report import format_table
     from ars.metrics.series import MetricsInputError
     from ars.scorers import ScorerParamsError, UnknownScorer

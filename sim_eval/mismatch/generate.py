@@ -25,8 +25,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ars import atomic
-from ars.cli_args import Arg, parse_or_exit
+from ars.common import atomic
+from ars.common.cli_args import Arg, parse_or_exit
 
 GENERATOR_VERSION = 1  # bump when the scene, expert, verification or recording change what is produced
 REPO_ID = "ars_learn/semantic_mismatch"

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from ars.trajectory import EpisodeKey, Trajectory
+from ars.data.trajectory import EpisodeKey, Trajectory
 from sim_eval.maniskill.features import IMAGE_KEY
 
 INSTRUCTIONS = ("correct", "mismatch")
@@ -44,7 +44,7 @@ class Benchmark:
     """A generated benchmark folder (``python -m sim_eval.mismatch.generate``)."""
 
     def __init__(self, root: Path, name: str = "mismatch"):
-        from ars.lerobot_io import DatasetSpec, LeRobotEpisodes, OutcomeSpec
+        from ars.data.lerobot_io import DatasetSpec, LeRobotEpisodes, OutcomeSpec
 
         self.root = Path(root)
         if not (self.root / "pairs.parquet").is_file() or not (self.root / "dataset").is_dir():

@@ -6,8 +6,8 @@ import json
 import numpy as np
 from loopback_server import ScriptedOpenAIServer, completion, error
 
+from ars.data.trajectory import Trajectory
 from ars.scorers import make_scorer
-from ars.trajectory import Trajectory
 
 
 def _vlm(base_url: str, **settings) -> dict:
@@ -178,8 +178,8 @@ def test_unreachable_endpoint_is_an_infrastructure_failure_that_reruns_retry(tmp
     against curation.max_runs, so the next batch run retries the episode."""
     import socket
 
-    from ars.batch import _runs, _score_one
-    from ars.score_cache import ScoreCache
+    from ars.scoring.batch import _runs, _score_one
+    from ars.scoring.score_cache import ScoreCache
 
     with socket.socket() as sock:
         sock.bind(("127.0.0.1", 0))

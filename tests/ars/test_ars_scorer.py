@@ -9,10 +9,10 @@ import pandas as pd
 import pytest
 from factories import curate_on_fixture, datasets_override
 
-from ars import stage_curate
-from ars.lerobot_io import DatasetSpec, LeRobotEpisodes, OutcomeSpec
-from ars.media_retention import MediaSlot, retain
+from ars.agent.media_retention import MediaSlot, retain
+from ars.data.lerobot_io import DatasetSpec, LeRobotEpisodes, OutcomeSpec
 from ars.scorers import ScorerParamsError, make_scorer
+from ars.scoring import stage_curate
 
 ORACLE = {"name": "sim_oracle"}
 
@@ -136,10 +136,10 @@ def test_score_cli_scores_and_dry_runs(tiny_data, tmp_path, capsys):
 
 
 def test_shipped_libero_hints_reach_the_agents():
-    from ars.config import REPO_ROOT
-    from ars.session import open_session
-    from ars.task_hints import load_hints
-    from ars.trajectory import Trajectory
+    from ars.agent.session import open_session
+    from ars.common.config import REPO_ROOT
+    from ars.data.trajectory import Trajectory
+    from ars.scorers.task_hints import load_hints
 
     hints = load_hints(REPO_ROOT / "configs" / "hints" / "libero_long.yaml")
     assert len(hints) == 4

@@ -3,10 +3,10 @@
 The scorers here are TEST DOUBLES (scripted, no model): they exist to exercise the batch machinery.
 """
 
-from ars.batch import score_episodes
-from ars.lerobot_io import DatasetSpec, EpisodeCatalog, OutcomeSpec
-from ars.score_cache import ScoreCache
-from ars.scorers.base import EpisodeScore
+from ars.data.episode_score import EpisodeScore
+from ars.data.lerobot_io import DatasetSpec, EpisodeCatalog, OutcomeSpec
+from ars.scoring.batch import score_episodes
+from ars.scoring.score_cache import ScoreCache
 
 
 class ScriptedScorer:
@@ -128,7 +128,7 @@ def test_leases_keep_workers_apart_and_dead_workers_are_taken_over(tiny_data, tm
     import threading
     import time
 
-    from ars.leases import Leases
+    from ars.scoring.leases import Leases
 
     s = ScriptedScorer()
     cat, cache = _setup(tiny_data, tmp_path, s)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from ars.curation.rules import RuleConfig, RuleError, bin_index, candidates, keep_count, select
-from ars.curve import Curve, CurveError
+from ars.data.curve import Curve, CurveError
 
 
 def curve(ep, values, source="rollout", outcome=None, points=False):

@@ -2,9 +2,9 @@
 
 import numpy as np
 
-from ars.episode_views import rerun_recording, timeline_png
-from ars.scorers.base import EpisodeScore
-from ars.trajectory import Trajectory
+from ars.data.episode_score import EpisodeScore
+from ars.data.trajectory import Trajectory
+from ars.reports.episode_views import rerun_recording, timeline_png
 
 
 def _scored():

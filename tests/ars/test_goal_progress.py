@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from ars.data.trajectory import Trajectory, TrajectoryError
 from ars.scorers import make_scorer
 from ars.scorers.goal_progress import (
     ARTICULATION,
@@ -15,7 +16,6 @@ from ars.scorers.goal_progress import (
     box_distance,
     goals_progress,
 )
-from ars.trajectory import Trajectory, TrajectoryError
 
 
 def placement_block(obj_x: np.ndarray, satisfied=None, tcp_x=None, obj_z=None, grasped=None) -> np.ndarray:

@@ -5,9 +5,9 @@ import pandas as pd
 import pytest
 from factories import TASK_A, TASK_B, frame_value, make_dataset
 
-from ars.atomic import write_parquet
-from ars.lerobot_io import DatasetSpec, EpisodeCatalog, LeRobotEpisodes, OutcomeSpec
-from ars.trajectory import TrajectoryError
+from ars.common.atomic import write_parquet
+from ars.data.lerobot_io import DatasetSpec, EpisodeCatalog, LeRobotEpisodes, OutcomeSpec
+from ars.data.trajectory import TrajectoryError
 
 CAM = "observation.images.main"
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from ars.lerobot_io import DatasetSpec, LeRobotEpisodes, OutcomeSpec
+from ars.data.lerobot_io import DatasetSpec, LeRobotEpisodes, OutcomeSpec
 from ars.scorers import UnknownScorer, make_scorer
 from ars.scorers.placement import PlacementParams, placement_score
 from ars.scorers.privileged import pick_place_progress, region_distance

@@ -8,10 +8,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ars import atomic, progress_table
+from ars.common import atomic
 from ars.curation.__main__ import main
 from ars.curation.rules import RuleConfig, select
-from ars.curve import CurveError, densify
+from ars.data import progress_table
+from ars.data.curve import CurveError, densify
 
 
 def write(tmp_path, df, scale=None):

@@ -29,8 +29,8 @@ def test_progress_diagnostics_of_the_scored_rollouts():
     label, non-increasing intervals on successes and increasing intervals on failures."""
     import numpy as np
 
-    from ars.curve import Curve
-    from ars.stage_curate import progress_diagnostics
+    from ars.data.curve import Curve
+    from ars.scoring.stage_curate import progress_diagnostics
 
     ok = Curve(0, np.array([0.0, 0.5, 0.5, 0.5, 1.0]), source="rollout", outcome=True)  # chunks 0.5,0,0.5
     bad = Curve(1, np.array([0.0, 0.2, 0.1, 0.1]), source="rollout", outcome=False)  # chunks 0.1,-0.1

@@ -22,10 +22,10 @@ from tiny_pi05 import tiny_pi05_sizes  # noqa: E402
 def main(out: Path) -> None:
     from omegaconf import OmegaConf
 
-    from ars import stage_curate
-    from ars.config import validate
+    from ars.scoring import stage_curate
     from policy import stage_train
     from sim_eval import stage_evaluate
+    from train import validate
 
     demos = make_dataset(out / "demos", [dict(n=14, task=TASK_A)], repo_id="test/demos")
     rolls = make_dataset(

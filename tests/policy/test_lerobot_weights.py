@@ -28,7 +28,7 @@ def test_export_of_a_curate_run_reads_in_lerobot(tiny_data, tmp_path):
     import subprocess
     import sys
 
-    from ars.config import REPO_ROOT
+    from ars.common.config import REPO_ROOT
 
     run = tmp_path / "run"
     proc = subprocess.run(

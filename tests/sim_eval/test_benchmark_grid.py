@@ -146,7 +146,7 @@ def test_rendering_is_a_separate_replay_pass(renderer, tmp_path):
     assert plain["fingerprint"] != rendered["fingerprint"] and rendered["params"]["rendered"] is True
     assert rendered["seconds"]["episodes_simulated"] == 0  # the states come from the cache, replayed
     assert rendered["seconds"]["episodes_rendered"] == 3
-    from ars.lerobot_io import DatasetSpec, EpisodeCatalog, OutcomeSpec
+    from ars.data.lerobot_io import DatasetSpec, EpisodeCatalog, OutcomeSpec
 
     spec = DatasetSpec("r", "ars_learn/benchmark_rollouts", out / "rollouts", "rollout")
     catalog = EpisodeCatalog([spec], "observation.images.main", OutcomeSpec("feature", "next.success"))

@@ -10,7 +10,7 @@ import sys
 import pytest
 from factories import datasets_override
 
-from ars.config import REPO_ROOT
+from ars.common.config import REPO_ROOT
 
 pytestmark = [pytest.mark.sim, pytest.mark.slow]
 

@@ -127,7 +127,7 @@ def test_collect_records_a_lerobot_dataset_with_sim_state_and_resumes(tmp_path, 
     assert 0 < dim <= SIM_STATE_DIM and np.any(frame["privileged.sim_state"][:dim].numpy() != 0)
     table = pd.read_parquet(root / "ars_episodes.parquet")
     assert table.outcome.tolist() == ["failure"] and table.task_id.tolist() == [0]
-    from ars.lerobot_io import DatasetSpec, LeRobotEpisodes, OutcomeSpec
+    from ars.data.lerobot_io import DatasetSpec, LeRobotEpisodes, OutcomeSpec
 
     traj = LeRobotEpisodes(DatasetSpec("lib", "ars_learn/libero_rollouts", root), CAMERA, OutcomeSpec()).open(
         0
@@ -222,7 +222,7 @@ def test_goal_probe_geometry_agrees_with_libero_predicates():
 
 
 def test_libero_stage_picks_multiples_of_every_and_the_last_checkpoint():
-    from sim_eval.libero.stage import checkpoint_steps
+    from sim_eval.run_files import checkpoint_steps
 
     assert checkpoint_steps([1000, 2000, 3000, 4000, 5000], 2000, "all") == [2000, 4000, 5000]
     assert checkpoint_steps([2000, 4000], 2000, "all") == [2000, 4000]
@@ -236,7 +236,7 @@ def test_evaluate_stage_runs_libero_on_every_checkpoint_into_the_sweep_layout(tm
     from factories import compose_config
     from tiny_libero_policy import save_tiny_act
 
-    from ars import atomic
+    from ars.common import atomic
     from sim_eval import stage_evaluate
     from sim_eval.aggregate import collect, summarize
 
@@ -274,7 +274,7 @@ def test_evaluate_stage_runs_libero_on_every_checkpoint_into_the_sweep_layout(tm
 def test_sweep_cli_evaluates_a_new_checkpoint_once_with_the_runs_retained_ratio(tmp_path, capsys):
     from tiny_libero_policy import save_tiny_act
 
-    from ars import atomic
+    from ars.common import atomic
     from sim_eval.libero.sweep import main as sweep
 
     run = tmp_path / "runs" / "0"

@@ -84,7 +84,7 @@ class TwoConventionsTestDouble:
         return {"scorer": self.name, "version": self.version}
 
     def score(self, trajectory):
-        from ars.scorers.base import EpisodeScore
+        from ars.data.episode_score import EpisodeScore
 
         t = np.linspace(0, 1, trajectory.n_frames)
         lin, prob = t, t**3

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 from factories import datasets_override
 
-from ars.config import REPO_ROOT
+from ars.common.config import REPO_ROOT
 
 POLICY_TESTS = Path(__file__).parent.parent / "policy"
 sys.path.insert(0, str(POLICY_TESTS))

@@ -2,8 +2,8 @@
 
 import numpy as np
 
-from ars.session import open_session
-from ars.trajectory import Trajectory
+from ars.agent.session import open_session
+from ars.data.trajectory import Trajectory
 
 
 def trajectory(n_frames: int = 141, outcome=None) -> Trajectory:

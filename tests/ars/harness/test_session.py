@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from scripted import full_session, inspect, obs, ok, propose, trajectory, verify
 
+from ars.agent.session import open_session
 from ars.harness.settings import HarnessSettings
-from ars.session import open_session
 
 
 def test_tools_by_stage_follow_the_tool_table():

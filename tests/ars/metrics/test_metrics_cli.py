@@ -7,7 +7,7 @@ import sys
 import pandas as pd
 import pytest
 
-from ars import atomic
+from ars.common import atomic
 from ars.metrics.__main__ import main
 
 

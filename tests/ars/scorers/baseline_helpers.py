@@ -9,7 +9,7 @@ import io
 
 import numpy as np
 
-from ars.trajectory import Trajectory
+from ars.data.trajectory import Trajectory
 
 INSTRUCTION = "put the red cube on the plate"
 

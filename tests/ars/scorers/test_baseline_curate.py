@@ -8,7 +8,7 @@ import pyarrow.parquet as pq
 from factories import curate_on_fixture
 from loopback_server import ScriptedOpenAIServer, completion, image_count
 
-from ars import stage_curate
+from ars.scoring import stage_curate
 
 LENGTHS = {2: 30, 3: 26, 4: 4}  # global episode index -> frames, the fixture's rollouts
 

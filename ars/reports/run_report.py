@@ -10,7 +10,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from ars import atomic
+from ars.common import atomic
 
 ORDER = ("curate", "train", "evaluate")
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
-from ars.trajectory import Trajectory
+from ars.data.trajectory import Trajectory
 
 
 class CandidateTable:

@@ -13,9 +13,9 @@ import hashlib
 import json
 from pathlib import Path
 
-from ars import atomic
-from ars.scorers.base import EpisodeScore
-from ars.trajectory import Trajectory
+from ars.common import atomic
+from ars.data.episode_score import EpisodeScore
+from ars.data.trajectory import Trajectory
 
 
 def cache_key(provenance: dict) -> str:

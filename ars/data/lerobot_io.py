@@ -1,4 +1,4 @@
-"""LeRobot datasets opened as :class:`~ars.trajectory.Trajectory` objects.
+"""LeRobot datasets opened as :class:`~ars.data.trajectory.Trajectory` objects.
 
 This is the ars package's only lerobot import.
 
@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ars.trajectory import EpisodeKey, Trajectory, TrajectoryError
+from ars.data.trajectory import EpisodeKey, Trajectory, TrajectoryError
 
 SOURCES = ("demo", "rollout", "table")
 OUTCOME_KINDS = ("none", "feature", "table")

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ars import atomic
-from ars.curve import Curve
+from ars.common import atomic
+from ars.data.curve import Curve
 
 
 def progress_curves(

@@ -17,57 +17,17 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ars import atomic, plots
-from ars.batch import score_episodes
-from ars.config import VLM_SCORERS, rule_config, scorer_params
+from ars.common import atomic
 from ars.curation.rules import select
-from ars.curve import Curve, densify
-from ars.lerobot_io import DatasetSpec, EpisodeCatalog, OutcomeSpec
-from ars.score_cache import ScoreCache
+from ars.data.curve import Curve, densify
+from ars.reports import plots
+from ars.reports.usage_summary import usage_markdown, usage_table
 from ars.scorers import make_scorer
-from ars.usage_summary import usage_markdown, usage_table
+from ars.scoring.run_config import VLM_SCORERS, open_catalog, rule_config, score_configured, scorer_params
+from ars.scoring.score_cache import ScoreCache
 
 log = logging.getLogger(__name__)
 OUTPUTS = ("progress.parquet", "scores.jsonl", "selection.parquet", "summary.json", "progress_curves.png")
-
-
-def ensure_data(cfg: Any, progress: bool) -> None:
-    """Build the embedded dataset if the config asks for it and it is not built yet (idempotent)."""
-    b = cfg.dataset.build
-    if b.kind == "maniskill_demo":
-        from sim_eval.maniskill.generate import build_demo_data
-
-        build_demo_data(Path(b.out), b.n_demos, b.n_rollouts, b.seed, b.image_size, progress=progress)
-    elif b.kind == "maniskill_benchmark" and not (Path(b.out) / "manifest.json").is_file():
-        raise FileNotFoundError(
-            f"no benchmark data at {b.out} (no manifest.json): generate it first with "
-            f"`python -m sim_eval.maniskill.benchmark_data out={b.out} rollouts={b.n_rollouts} "
-            f"experts={b.n_demos} seed={b.seed}` (`make demo` and `make benchmark` do)"
-        )
-
-
-def open_catalog(cfg: Any) -> EpisodeCatalog:
-    d = cfg.dataset
-    specs = [DatasetSpec(e.name, e.repo_id, Path(e.root), e.source) for e in d.datasets]
-    o = d.outcome
-    return EpisodeCatalog(specs, d.camera, OutcomeSpec(o.kind, o.feature, o.table, o.column))
-
-
-def score_configured(cfg: Any, keys: list, open_episode: Any, scorer: Any, cache: ScoreCache) -> dict:
-    """``ars.batch.score_episodes`` with the batch settings of ``cfg.curation`` (retries, concurrency,
-    runs, leases) and ``cfg.progress_bars``; the curate stage and the benchmark evaluations share it."""
-    c = cfg.curation
-    return score_episodes(
-        keys,
-        open_episode,
-        scorer,
-        cache,
-        c.retry_failed,
-        cfg.progress_bars,
-        concurrency=c.concurrency,
-        max_runs=c.max_runs,
-        lease_ttl_s=c.lease_ttl_s,
-    )
 
 
 def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
@@ -78,7 +38,6 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
         (out / name).unlink(missing_ok=True)
     c = cfg.curation
     rule = rule_config(cfg)
-    ensure_data(cfg, cfg.progress_bars)
     catalog = open_catalog(cfg)
     if c.scorer.name in VLM_SCORERS:
         catalog.require_frames()
@@ -232,7 +191,7 @@ def progress_diagnostics(curves: list, horizon: int) -> dict[str, Any]:
 
 def _episode_views(scores, trajs, by_index, folder: Path, n: int) -> list[str]:
     """Timeline PNG and Rerun recording of the first ``n`` successfully scored agentic episodes."""
-    from ars.episode_views import rerun_recording, timeline_png
+    from ars.reports.episode_views import rerun_recording, timeline_png
 
     written = []
     for s in [s for s in scores if s.status == "ok"][:n]:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from ars.scorers.base import EpisodeScore
+from ars.data.episode_score import EpisodeScore
 
 
 def usage_table(scores: Sequence[EpisodeScore]) -> dict:

@@ -1,12 +1,13 @@
-"""Typed schemas of the Hydra config tree and value checks that name the offending key.
+"""Typed schemas of the Hydra config tree, composing it, and the checks every run shares.
 
 Hydra merges the YAML files under ``configs/`` into :class:`Config`, which rejects unknown keys and wrong
-types; :func:`validate` then checks values (choices, ranges) and raises :class:`ConfigError` naming the key.
+types. Values are checked where they are used: :func:`validate_run` here (keys every run has), and each
+stage's own ``validate`` (``ars.scoring.run_config``, ``policy.run_config``, ``sim_eval.run_config``),
+all raising :class:`ConfigError` naming the key.
 """
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -14,10 +15,8 @@ from typing import Any
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, OmegaConf
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
+REPO_ROOT = Path(__file__).resolve().parents[2]
 STAGES = ("curate", "train", "evaluate")
-AVAILABLE_STAGES = STAGES
-_NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
 
 
 class ConfigError(ValueError):
@@ -169,36 +168,6 @@ class Config:
     vlm: Any = None  # the `vlm` group: an endpoint (ars/vlm/config.py) or sim_oracle; needed by curation=ars*
 
 
-VLM_SCORERS = ("ars", "gvl", "topreward")  # scorers that query the endpoint of the top-level ``vlm`` group
-
-
-def scorer_params(cfg: Any) -> dict[str, Any]:
-    """``curation.scorer.params`` as a plain dict; VLM scorers also get the top-level ``vlm`` group."""
-    params = OmegaConf.to_container(cfg.curation.scorer.params, resolve=True)
-    if cfg.curation.scorer.name in VLM_SCORERS:
-        params["vlm"] = OmegaConf.to_container(cfg.vlm, resolve=True) if cfg.get("vlm") else None
-    return params
-
-
-def rule_config(cfg: Any) -> Any:
-    """The ``RuleConfig`` of ``cfg.curation`` (random_keep's seed defaults to the run's ``seed``); raises
-    ``RuleError`` naming the key. The curate stage and ``validate`` build it here, so they agree."""
-    from ars.curation.rules import RuleConfig
-
-    c = cfg.curation
-    return RuleConfig(
-        c.rule,
-        c.horizon,
-        c.bins,
-        c.alpha,
-        c.require_positive,
-        c.include_tail,
-        random_ratio=c.random_ratio,
-        # null: the run's seed, so a seed sweep of random_keep draws a different subset per seed
-        random_seed=cfg.seed if c.random_seed is None else c.random_seed,
-    )
-
-
 def register() -> None:
     """Register the schema with Hydra and the ``ars_root`` resolver (the repository folder)."""
     if not OmegaConf.has_resolver("ars_root"):
@@ -217,12 +186,13 @@ def compose(overrides: list[str]) -> Any:
         return hydra_compose(config_name="config", overrides=overrides)
 
 
-def _choice(key: str, value: str, choices: tuple[str, ...]) -> None:
+def check_choice(key: str, value: str, choices: tuple[str, ...]) -> None:
+    """Raise ConfigError naming ``key`` when ``value`` is not one of ``choices``."""
     if value not in choices:
         raise ConfigError(f"{key}={value!r} is not valid; choose one of: {', '.join(choices)}")
 
 
-def _missing_keys(node: Any, prefix: str = "") -> list[str]:
+def missing_keys(node: Any, prefix: str = "") -> list[str]:
     """Keys whose value is ``???``, without resolving interpolations (``${hydra:...}`` needs a live run)."""
     from omegaconf import DictConfig, ListConfig
 
@@ -235,17 +205,14 @@ def _missing_keys(node: Any, prefix: str = "") -> list[str]:
         elif not OmegaConf.is_interpolation(node, k):
             child = node._get_node(k)
             if isinstance(child, DictConfig | ListConfig) and not child._is_none():
-                out += _missing_keys(child, path)
+                out += missing_keys(child, path)
     return out
 
 
-def validate(cfg: Any) -> None:
-    """Check values beyond types; raise ConfigError naming the key."""
-    from ars.curation.rules import RULES, RuleError
-    from ars.lerobot_io import OUTCOME_KINDS, SOURCES
-    from ars.scorers import SCORERS, ScorerParamsError, make_scorer
-
-    missing = _missing_keys(cfg)
+def validate_run(cfg: Any) -> None:
+    """Check the keys every run has (no ``???`` left, ``stages``, ``baseline``); raise ConfigError naming
+    the key. Each stage checks its own part (``train.py``'s ``validate`` runs them all)."""
+    missing = missing_keys(cfg)
     if missing:
         example = missing[0].replace("[", ".").replace("]", "")  # Hydra's override syntax for list items
         raise ConfigError(
@@ -255,89 +222,8 @@ def validate(cfg: Any) -> None:
     if not stages:
         raise ConfigError(f"stages is empty; give some of: {', '.join(STAGES)}")
     for s in stages:
-        _choice("stages", s, STAGES)
-        if s not in AVAILABLE_STAGES:
-            raise ConfigError(
-                f"stages: '{s}' is not available in this version yet; "
-                f"available: {', '.join(AVAILABLE_STAGES)}"
-            )
+        check_choice("stages", s, STAGES)
     if len(set(stages)) != len(stages):
         raise ConfigError(f"stages lists a stage twice: {stages}")
     if cfg.baseline not in (None, "vanilla"):
         raise ConfigError(f"baseline={cfg.baseline!r} is not valid; choose vanilla or null")
-    d = cfg.dataset
-    if not d.datasets:
-        raise ConfigError("dataset.datasets is empty; list at least one {name, repo_id, root, source}")
-    names = []
-    for i, e in enumerate(d.datasets):
-        if not _NAME.match(e.name):
-            raise ConfigError(f"dataset.datasets[{i}].name={e.name!r}: use letters, digits, _ . - only")
-        _choice(f"dataset.datasets[{i}].source", e.source, SOURCES)
-        names.append(e.name)
-    if len(set(names)) != len(names):
-        raise ConfigError(f"dataset.datasets names must be unique, got {names}")
-    _choice("dataset.outcome.kind", d.outcome.kind, OUTCOME_KINDS)
-    _choice("dataset.build.kind", d.build.kind, ("none", "maniskill_demo", "maniskill_benchmark"))
-    if d.max_episodes is not None and d.max_episodes < 1:
-        raise ConfigError(f"dataset.max_episodes must be >= 1 or null, got {d.max_episodes}")
-    c = cfg.curation
-    _choice("curation.scorer.name", c.scorer.name, ("none", *sorted(SCORERS)))
-    if c.scorer.name != "none":
-        try:  # building a scorer is cheap; doing it here catches bad params before any data is built
-            make_scorer(c.scorer.name, **scorer_params(cfg))
-        except ScorerParamsError as e:
-            raise ConfigError(str(e)) from None
-    _choice("curation.rule", c.rule, RULES)
-    try:
-        rule_config(cfg)
-    except RuleError as e:
-        raise ConfigError(f"curation: {e}") from None
-    for key in ("concurrency", "max_runs"):
-        if c[key] < 1:
-            raise ConfigError(f"curation.{key} must be >= 1, got {c[key]}")
-    if c.lease_ttl_s <= 0:
-        raise ConfigError(f"curation.lease_ttl_s must be > 0, got {c.lease_ttl_s}")
-    if c.plot_episodes < 0:
-        raise ConfigError(f"curation.plot_episodes must be >= 0, got {c.plot_episodes}")
-    if "train" in stages:
-        from policy.build import POLICIES
-
-        _choice("policy.name", cfg.policy.name, tuple(sorted(POLICIES)))
-        _choice("policy.inputs", cfg.policy.inputs, ("state", "image"))
-        from policy.env_state import EnvStateError, parse
-
-        try:
-            parse(list(cfg.policy.env_state_keys))
-        except EnvStateError as e:
-            raise ConfigError(str(e)) from None
-        t = cfg.train
-        for key in ("steps", "batch_size", "save_every"):
-            if t[key] < 1:
-                raise ConfigError(f"train.{key} must be >= 1, got {t[key]}")
-        if t.mixed_precision is not None:
-            _choice("train.mixed_precision", t.mixed_precision, ("no", "bf16", "fp16"))
-        for key, ratio in (("train.ratio", t.ratio), ("curation.train_ratio", c.train_ratio)):
-            for pool, w in (ratio or {}).items():
-                _choice(f"{key} key", pool, ("demo", "rollout"))
-                if w < 0:
-                    raise ConfigError(f"{key}.{pool} must be >= 0, got {w}")
-        if "curate" not in stages and not cfg.curate.from_run:
-            raise ConfigError("stages without curate need curate.from_run=PATH (an earlier run directory)")
-    if "evaluate" in stages:
-        e = cfg.eval
-        _choice("eval.kind", e.kind, ("maniskill", "libero"))
-        _choice("eval.checkpoints", e.checkpoints, ("all", "last"))
-        if e.kind == "libero":
-            for key in ("rollouts", "workers", "image_size", "every"):
-                if e.libero[key] < 1:
-                    raise ConfigError(f"eval.libero.{key} must be >= 1, got {e.libero[key]}")
-            for key in ("max_steps", "videos"):
-                if e.libero[key] < 0:
-                    raise ConfigError(f"eval.libero.{key} must be >= 0, got {e.libero[key]}")
-        for key in ("n_episodes", "max_steps"):
-            if e[key] < 1:
-                raise ConfigError(f"eval.{key} must be >= 1, got {e[key]}")
-        if e.n_videos < 0:
-            raise ConfigError(f"eval.n_videos must be >= 0, got {e.n_videos}")
-        if "train" not in stages and not e.from_run:
-            raise ConfigError("stages without train need eval.from_run=PATH (a run directory with train/)")

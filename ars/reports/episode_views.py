@@ -9,9 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ars import atomic
-from ars.scorers.base import EpisodeScore
-from ars.trajectory import Trajectory
+from ars.common import atomic
+from ars.data.episode_score import EpisodeScore
+from ars.data.trajectory import Trajectory
 
 
 def timeline_png(score: EpisodeScore, traj: Trajectory, path: Path, n_insets: int = 5) -> Path:

@@ -51,7 +51,7 @@ TOPREWARD_QUESTION = (
 
 def task_text(instruction: str, hints: str = "") -> str:
     """``Task: <instruction>`` plus the task-hints block when there are hints (``hints`` is the text
-    ``ars.task_hints.load_hints`` gives for this instruction: one ``- hint`` per line)."""
+    ``ars.scorers.task_hints.load_hints`` gives for this instruction: one ``- hint`` per line)."""
     text = f"Task: {instruction.strip()}"
     if hints and hints.strip():
         text += f"\nTask-specific hints:\n{hints.strip()}"

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ars.curve import Curve, CurveError, densify
+from ars.data.curve import Curve, CurveError, densify
 
 REQUIRED = ("episode_index", "frame_index", "progress")
 SCALE_KEY = "points_scale"

@@ -1,6 +1,6 @@
 """One episode as the scorers see it: frames on demand, instruction, optional outcome, source.
 
-Pure interface: decoding is done by a loader the dataset adapter (:mod:`ars.lerobot_io`) provides, so the
+Pure interface: decoding is done by a loader the dataset adapter (:mod:`ars.data.lerobot_io`) provides, so the
 ARS core never imports torch or lerobot. Frames are original indices 0..T (T = n_frames - 1).
 """
 

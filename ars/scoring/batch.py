@@ -6,7 +6,7 @@
   always with ``retry_failed``), so a flaky endpoint does not leave holes and a hopeless episode is not
   retried forever.
 - ``concurrency`` episodes are in flight at once (scorers with ``async ascore``; others run in threads).
-- Several processes or machines may score one dataset: per-episode leases (``ars.leases``) make each
+- Several processes or machines may score one dataset: per-episode leases (``ars.scoring.leases``) make each
   episode scored once; a worker that finishes waits for episodes leased by others and takes over the
   leases of dead workers.
 
@@ -21,10 +21,11 @@ from collections.abc import Callable
 
 from tqdm.auto import tqdm
 
-from ars.leases import Leases
-from ars.score_cache import ScoreCache
-from ars.scorers.base import EpisodeScore, Scorer
-from ars.trajectory import EpisodeKey, Trajectory, TrajectoryError
+from ars.data.episode_score import EpisodeScore
+from ars.data.trajectory import EpisodeKey, Trajectory, TrajectoryError
+from ars.scorers.base import Scorer
+from ars.scoring.leases import Leases
+from ars.scoring.score_cache import ScoreCache
 
 
 def _runs(score: EpisodeScore) -> int:

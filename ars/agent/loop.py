@@ -10,11 +10,11 @@ import json
 from dataclasses import dataclass
 from typing import Any
 
-from ars import prompts
-from ars.media_retention import MediaSlot, retain
-from ars.scorers.base import EpisodeScore
-from ars.session import Session
-from ars.trajectory import TrajectoryError
+from ars.agent import prompts
+from ars.agent.media_retention import MediaSlot, retain
+from ars.agent.session import Session
+from ars.data.episode_score import EpisodeScore
+from ars.data.trajectory import TrajectoryError
 from ars.vlm.messages import assistant_message
 
 

@@ -15,6 +15,8 @@ from typing import Any
 
 import numpy as np
 
+from ars.data.episode_score import EpisodeScore
+from ars.data.trajectory import Trajectory, TrajectoryError
 from ars.harness import media, progress_tools  # noqa: F401 - registers the progress tools
 from ars.harness.arguments import problem
 from ars.harness.evidence import sample_frames
@@ -24,10 +26,8 @@ from ars.harness.settings import HarnessSettings
 from ars.harness.state import State
 from ars.harness.tools import STAGES, TOOLS, openai_schema
 from ars.harness.workflows import get_workflow
-from ars.scorers.base import EpisodeScore
-from ars.trajectory import Trajectory, TrajectoryError
 
-log = logging.getLogger("ars.session")
+log = logging.getLogger("ars.agent.session")
 ReferenceLoader = Callable[[dict], list[np.ndarray]]
 
 

@@ -18,8 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from ars.data.trajectory import Trajectory
 from ars.scorers.privileged import PrivilegedScorer
-from ars.trajectory import Trajectory
 from ars.vlm.messages import image_part, tool_result_messages
 from ars.vlm.reply import Reply, ToolCall
 
@@ -47,7 +47,7 @@ def _events(grasped: np.ndarray, placed_end: bool) -> list[tuple[int, int, str]]
 
 
 class SimOracleClient:
-    """Implements the client interface of ``ars.agent_loop`` for one trajectory with privileged state."""
+    """Implements the client interface of ``ars.agent.loop`` for one trajectory with privileged state."""
 
     def __init__(self, trajectory: Trajectory, segment_stride: int = 4) -> None:
         self.trajectory = trajectory

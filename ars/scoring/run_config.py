@@ -1,0 +1,143 @@
+"""The dataset and curation parts of a run config, checked and turned into the objects scoring uses.
+
+``validate`` checks ``cfg.dataset`` and ``cfg.curation`` beyond their types and raises
+:class:`~ars.common.config.ConfigError` naming the key; the other builders read a validated config.
+The curate stage, ``python -m ars.score``, ``python -m ars.show_episode`` and the mismatch benchmark
+all build their catalog, scorer and rule here, so they agree.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any
+
+from omegaconf import OmegaConf
+
+from ars.common.config import ConfigError, check_choice
+from ars.data.lerobot_io import OUTCOME_KINDS, SOURCES, DatasetSpec, EpisodeCatalog, OutcomeSpec
+
+VLM_SCORERS = ("ars", "gvl", "topreward")  # scorers that query the endpoint of the top-level ``vlm`` group
+BUILD_KINDS = ("none", "maniskill_demo", "maniskill_benchmark")
+_NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
+
+
+def scorer_params(cfg: Any) -> dict[str, Any]:
+    """``curation.scorer.params`` as a plain dict; VLM scorers also get the top-level ``vlm`` group."""
+    params = OmegaConf.to_container(cfg.curation.scorer.params, resolve=True)
+    if cfg.curation.scorer.name in VLM_SCORERS:
+        params["vlm"] = OmegaConf.to_container(cfg.vlm, resolve=True) if cfg.get("vlm") else None
+    return params
+
+
+def rule_config(cfg: Any) -> Any:
+    """The ``RuleConfig`` of ``cfg.curation`` (random_keep's seed defaults to the run's ``seed``); raises
+    ``RuleError`` naming the key."""
+    from ars.curation.rules import RuleConfig
+
+    c = cfg.curation
+    return RuleConfig(
+        c.rule,
+        c.horizon,
+        c.bins,
+        c.alpha,
+        c.require_positive,
+        c.include_tail,
+        random_ratio=c.random_ratio,
+        # null: the run's seed, so a seed sweep of random_keep draws a different subset per seed
+        random_seed=cfg.seed if c.random_seed is None else c.random_seed,
+    )
+
+
+def open_catalog(cfg: Any) -> EpisodeCatalog:
+    """The episodes of ``cfg.dataset`` (nothing is decoded until a trajectory is opened)."""
+    require_built(cfg)
+    d = cfg.dataset
+    specs = [DatasetSpec(e.name, e.repo_id, Path(e.root), e.source) for e in d.datasets]
+    o = d.outcome
+    return EpisodeCatalog(specs, d.camera, OutcomeSpec(o.kind, o.feature, o.table, o.column))
+
+
+def require_built(cfg: Any) -> None:
+    """Raise FileNotFoundError with the command that builds the embedded data when a dataset the project
+    generates (``dataset.build.kind``) is not there yet (no ``manifest.json``, which generators write last).
+    ``train.py`` builds ``maniskill_demo`` itself before the curate stage; scoring only reads."""
+    b = cfg.dataset.build
+    if b.kind == "none" or (Path(b.out) / "manifest.json").is_file():
+        return
+    if b.kind == "maniskill_demo":
+        how = (
+            f"`python -m sim_eval.maniskill.generate out={b.out} demos={b.n_demos} rollouts={b.n_rollouts} "
+            f"seed={b.seed} image_size={b.image_size}` (`python train.py dataset={cfg.dataset.name}` builds "
+            "it before curating)"
+        )
+    else:
+        how = (
+            f"`python -m sim_eval.maniskill.benchmark_data out={b.out} rollouts={b.n_rollouts} "
+            f"experts={b.n_demos} seed={b.seed}` (`make demo` and `make benchmark` do)"
+        )
+    raise FileNotFoundError(f"no {b.kind} data at {b.out} (no manifest.json): generate it first with {how}")
+
+
+def score_configured(cfg: Any, keys: list, open_episode: Any, scorer: Any, cache: Any) -> dict:
+    """``ars.scoring.batch.score_episodes`` with the batch settings of ``cfg.curation`` (retries,
+    concurrency, runs, leases) and ``cfg.progress_bars``; the curate stage and the benchmarks share it."""
+    from ars.scoring.batch import score_episodes
+
+    c = cfg.curation
+    return score_episodes(
+        keys,
+        open_episode,
+        scorer,
+        cache,
+        c.retry_failed,
+        cfg.progress_bars,
+        concurrency=c.concurrency,
+        max_runs=c.max_runs,
+        lease_ttl_s=c.lease_ttl_s,
+    )
+
+
+def validate(cfg: Any) -> None:
+    """Check ``cfg.dataset`` and ``cfg.curation`` values; raise ConfigError naming the key."""
+    from ars.curation.rules import RULES, RuleError
+    from ars.scorers import SCORERS, ScorerParamsError, make_scorer
+
+    d = cfg.dataset
+    if not d.datasets:
+        raise ConfigError("dataset.datasets is empty; list at least one {name, repo_id, root, source}")
+    names = []
+    for i, e in enumerate(d.datasets):
+        if not _NAME.match(e.name):
+            raise ConfigError(f"dataset.datasets[{i}].name={e.name!r}: use letters, digits, _ . - only")
+        check_choice(f"dataset.datasets[{i}].source", e.source, SOURCES)
+        names.append(e.name)
+    if len(set(names)) != len(names):
+        raise ConfigError(f"dataset.datasets names must be unique, got {names}")
+    check_choice("dataset.outcome.kind", d.outcome.kind, OUTCOME_KINDS)
+    check_choice("dataset.build.kind", d.build.kind, BUILD_KINDS)
+    if d.max_episodes is not None and d.max_episodes < 1:
+        raise ConfigError(f"dataset.max_episodes must be >= 1 or null, got {d.max_episodes}")
+    c = cfg.curation
+    check_choice("curation.scorer.name", c.scorer.name, ("none", *sorted(SCORERS)))
+    if c.scorer.name != "none":
+        try:  # building a scorer is cheap; doing it here catches bad params before any data is built
+            make_scorer(c.scorer.name, **scorer_params(cfg))
+        except ScorerParamsError as e:
+            raise ConfigError(str(e)) from None
+    check_choice("curation.rule", c.rule, RULES)
+    try:
+        rule_config(cfg)
+    except RuleError as e:
+        raise ConfigError(f"curation: {e}") from None
+    for key in ("concurrency", "max_runs"):
+        if c[key] < 1:
+            raise ConfigError(f"curation.{key} must be >= 1, got {c[key]}")
+    if c.lease_ttl_s <= 0:
+        raise ConfigError(f"curation.lease_ttl_s must be > 0, got {c.lease_ttl_s}")
+    if c.plot_episodes < 0:
+        raise ConfigError(f"curation.plot_episodes must be >= 0, got {c.plot_episodes}")
+    for pool, w in (c.train_ratio or {}).items():
+        check_choice("curation.train_ratio key", pool, ("demo", "rollout"))
+        if w < 0:
+            raise ConfigError(f"curation.train_ratio.{pool} must be >= 0, got {w}")

@@ -1,0 +1,35 @@
+"""The policy and training parts of a run config, checked beyond their types (the train stage's inputs).
+
+``validate`` raises :class:`~ars.common.config.ConfigError` naming the key and what is accepted.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ars.common.config import ConfigError, check_choice
+
+
+def validate(cfg: Any) -> None:
+    """Check ``cfg.policy``, ``cfg.train`` and where the chunks come from; ConfigError names the key."""
+    from policy.build import POLICIES
+    from policy.env_state import EnvStateError, parse
+
+    check_choice("policy.name", cfg.policy.name, tuple(sorted(POLICIES)))
+    check_choice("policy.inputs", cfg.policy.inputs, ("state", "image"))
+    try:
+        parse(list(cfg.policy.env_state_keys))
+    except EnvStateError as e:
+        raise ConfigError(str(e)) from None
+    t = cfg.train
+    for key in ("steps", "batch_size", "save_every"):
+        if t[key] < 1:
+            raise ConfigError(f"train.{key} must be >= 1, got {t[key]}")
+    if t.mixed_precision is not None:
+        check_choice("train.mixed_precision", t.mixed_precision, ("no", "bf16", "fp16"))
+    for pool, w in (t.ratio or {}).items():
+        check_choice("train.ratio key", pool, ("demo", "rollout"))
+        if w < 0:
+            raise ConfigError(f"train.ratio.{pool} must be >= 0, got {w}")
+    if "curate" not in cfg.stages and not cfg.curate.from_run:
+        raise ConfigError("stages without curate need curate.from_run=PATH (an earlier run directory)")

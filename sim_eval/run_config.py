@@ -1,0 +1,33 @@
+"""The evaluation part of a run config, checked beyond its types (the evaluate stage's inputs).
+
+``validate`` raises :class:`~ars.common.config.ConfigError` naming the key and what is accepted.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ars.common.config import ConfigError, check_choice
+
+EVAL_KINDS = ("maniskill", "libero")
+
+
+def validate(cfg: Any) -> None:
+    """Check ``cfg.eval``; raise ConfigError naming the key."""
+    e = cfg.eval
+    check_choice("eval.kind", e.kind, EVAL_KINDS)
+    check_choice("eval.checkpoints", e.checkpoints, ("all", "last"))
+    if e.kind == "libero":
+        for key in ("rollouts", "workers", "image_size", "every"):
+            if e.libero[key] < 1:
+                raise ConfigError(f"eval.libero.{key} must be >= 1, got {e.libero[key]}")
+        for key in ("max_steps", "videos"):
+            if e.libero[key] < 0:
+                raise ConfigError(f"eval.libero.{key} must be >= 0, got {e.libero[key]}")
+    for key in ("n_episodes", "max_steps"):
+        if e[key] < 1:
+            raise ConfigError(f"eval.{key} must be >= 1, got {e[key]}")
+    if e.n_videos < 0:
+        raise ConfigError(f"eval.n_videos must be >= 0, got {e.n_videos}")
+    if "train" not in cfg.stages and not e.from_run:
+        raise ConfigError("stages without train need eval.from_run=PATH (a run directory with train/)")

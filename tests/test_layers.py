@@ -1,0 +1,135 @@
+"""The package layers hold: no module imports a package above its own layer (lazy imports included), and
+the utilities, ``real_robot`` and the pure cores load neither torch nor lerobot."""
+
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGES = ("ars", "policy", "sim_eval", "real_robot")
+# A module in a layer may import its own layer and the layers of lower rank only.
+RANKS = {
+    "ars.common": 0,
+    "ars.data": 1,
+    "ars.metrics": 1,
+    "ars.vlm": 1,
+    "ars.harness": 2,
+    "ars.curation": 2,
+    "ars.agent": 3,
+    "ars.scorers": 4,
+    "ars.reports": 5,
+    "ars.scoring": 6,
+    "ars": 7,  # the package docstring/API and the thin command lines at the top of ars/
+    "policy": 8,
+    "sim_eval": 9,
+}
+# real_robot stands beside the others and may use only the utilities.
+REAL_ROBOT_MAY_IMPORT = ("ars.common", "real_robot")
+
+
+def _modules() -> dict[str, Path]:
+    out = {}
+    for pkg in PACKAGES:
+        for p in (ROOT / pkg).rglob("*.py"):
+            parts = p.relative_to(ROOT).with_suffix("").parts
+            name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+            out[name] = p
+    return out
+
+
+def _imports(name: str, path: Path) -> set[str]:
+    """Every project module named by an import statement anywhere in the file (also inside functions)."""
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            found |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = name.split(".") if path.name == "__init__.py" else name.split(".")[:-1]
+                base = base[: len(base) - node.level + 1]
+                module = ".".join([*base, node.module] if node.module else base)
+            else:
+                module = node.module or ""
+            found.add(module)
+            found |= {f"{module}.{a.name}" for a in node.names}
+    return {m for m in found if m.split(".")[0] in PACKAGES}
+
+
+def _layer(module: str) -> str:
+    parts = module.split(".")
+    if parts[0] == "ars" and len(parts) > 1 and f"ars.{parts[1]}" in RANKS:
+        return f"ars.{parts[1]}"
+    return parts[0]
+
+
+def test_no_module_imports_a_layer_above_its_own():
+    mods = _modules()
+    wrong = []
+    for name, path in sorted(mods.items()):
+        mine = _layer(name)
+        for dep in sorted(_imports(name, path)):
+            theirs = _layer(dep)
+            if mine == "real_robot":
+                if not dep.startswith(REAL_ROBOT_MAY_IMPORT):
+                    wrong.append(f"{name} -> {dep} (real_robot may import only ars.common)")
+            elif theirs == "real_robot":
+                wrong.append(f"{name} -> {dep} (nothing imports real_robot)")
+            elif theirs != mine and RANKS[theirs] >= RANKS[mine]:
+                wrong.append(f"{name} [{mine}] -> {dep} [{theirs}]")
+    assert not wrong, "imports against the layers:\n" + "\n".join(wrong)
+
+
+def test_the_layer_table_covers_every_ars_subpackage():
+    subpackages = {f"ars.{p.parent.name}" for p in (ROOT / "ars").glob("*/__init__.py")}
+    assert subpackages <= set(RANKS), sorted(subpackages - set(RANKS))
+    top = sorted(p.stem for p in (ROOT / "ars").glob("*.py"))
+    assert len(top) <= 5, f"ars/ should keep only a handful of modules at its top, found {top}"
+
+
+def _loaded_heavy(imports: list[str]) -> list[str]:
+    code = (
+        "import importlib, sys\n"
+        f"for m in {imports!r}: importlib.import_module(m)\n"
+        "print(' '.join(sorted({m.split('.')[0] for m in sys.modules} & {'torch', 'lerobot'})))\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert r.returncode == 0, r.stderr
+    return r.stdout.split()
+
+
+def _all_under(pkg: str) -> list[str]:
+    names = (n for n in _modules() if n == pkg or n.startswith(pkg + "."))
+    return sorted(n for n in names if not n.endswith("__main__"))
+
+
+@pytest.mark.parametrize(
+    "what",
+    ["utilities", "real_robot", "pure cores", "public API"],
+)
+def test_light_imports_load_neither_torch_nor_lerobot(what):
+    imports = {
+        "utilities": _all_under("ars.common"),
+        "real_robot": _all_under("real_robot"),
+        "pure cores": [*_all_under("ars.harness"), *_all_under("ars.metrics"), "ars.curation.rules"],
+        "public API": ["ars"],
+    }[what]
+    assert imports
+    assert _loaded_heavy(imports) == [], f"importing the {what} loaded torch/lerobot"
+
+
+def test_public_api_resolves_every_name_lazily():
+    import ars
+
+    for name in ars.__all__:
+        assert getattr(ars, name) is not None, name
+    from ars import RuleConfig, Trajectory, make_scorer, open_session, select
+
+    assert callable(open_session) and callable(make_scorer) and callable(select)
+    assert Trajectory.__module__ == "ars.data.trajectory" and RuleConfig.__module__ == "ars.curation.rules"
+    with pytest.raises(AttributeError, match="public names: "):
+        ars.no_such_name  # noqa: B018
