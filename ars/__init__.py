@@ -39,6 +39,7 @@ _EXPORTS = {
     "TrajectoryError": "ars.data.trajectory",
     "EpisodeKey": "ars.data.trajectory",
     "Curve": "ars.data.curve",
+    "densify": "ars.data.curve",
     "EpisodeScore": "ars.data.episode_score",
     "DatasetSpec": "ars.data.lerobot_io",
     "OutcomeSpec": "ars.data.lerobot_io",
