@@ -80,7 +80,7 @@ def _shared_run_dir(cfg: DictConfig) -> tuple[Path, bool]:
 
 @hydra.main(version_base="1.3", config_path="configs", config_name="config")
 def main(cfg: DictConfig) -> None:
-    from ars.curation.rules import RuleError
+    from ars.curation.rule_config import RuleError
     from ars.data.curve import CurveError
     from ars.data.trajectory import TrajectoryError
     from ars.scorers import UnknownScorer

@@ -55,9 +55,9 @@ _EXPORTS = {
     "UnknownScorer": "ars.scorers",
     "ScorerParamsError": "ars.scorers",
     # selection rules
-    "RULES": "ars.curation.rules",
-    "RuleConfig": "ars.curation.rules",
-    "RuleError": "ars.curation.rules",
+    "RULES": "ars.curation.rule_config",
+    "RuleConfig": "ars.curation.rule_config",
+    "RuleError": "ars.curation.rule_config",
     "Selection": "ars.curation.rules",
     "select": "ars.curation.rules",
     # the VLM endpoint

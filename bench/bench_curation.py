@@ -11,7 +11,8 @@ import time
 
 import numpy as np
 
-from ars.curation.rules import RuleConfig, select
+from ars.curation.rule_config import RuleConfig
+from ars.curation.rules import select
 from ars.data.curve import Curve
 
 

@@ -115,7 +115,7 @@ def test_light_imports_load_neither_torch_nor_lerobot(what):
     imports = {
         "utilities": _all_under("ars.common"),
         "real_robot": _all_under("real_robot"),
-        "pure cores": [*_all_under("ars.harness"), *_all_under("ars.metrics"), "ars.curation.rules"],
+        "pure cores": [*_all_under("ars.harness"), *_all_under("ars.metrics"), *_all_under("ars.curation")],
         "public API": ["ars"],
     }[what]
     assert imports
@@ -130,6 +130,8 @@ def test_public_api_resolves_every_name_lazily():
     from ars import RuleConfig, Trajectory, make_scorer, open_session, select
 
     assert callable(open_session) and callable(make_scorer) and callable(select)
-    assert Trajectory.__module__ == "ars.data.trajectory" and RuleConfig.__module__ == "ars.curation.rules"
+    assert (
+        Trajectory.__module__ == "ars.data.trajectory" and RuleConfig.__module__ == "ars.curation.rule_config"
+    )
     with pytest.raises(AttributeError, match="public names: "):
         ars.no_such_name  # noqa: B018

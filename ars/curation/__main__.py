@@ -14,7 +14,8 @@ from pathlib import Path
 
 from ars.common import atomic
 from ars.common.cli_args import Arg, parse_or_exit
-from ars.curation.rules import RULES, RuleConfig, RuleError, select
+from ars.curation.rule_config import RULES, RuleConfig, RuleError
+from ars.curation.rules import select
 from ars.data import progress_table
 from ars.data.curve import CurveError
 

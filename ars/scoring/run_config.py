@@ -33,7 +33,7 @@ def scorer_params(cfg: Any) -> dict[str, Any]:
 def rule_config(cfg: Any) -> Any:
     """The ``RuleConfig`` of ``cfg.curation`` (random_keep's seed defaults to the run's ``seed``); raises
     ``RuleError`` naming the key."""
-    from ars.curation.rules import RuleConfig
+    from ars.curation.rule_config import RuleConfig
 
     c = cfg.curation
     return RuleConfig(
@@ -100,7 +100,7 @@ def score_configured(cfg: Any, keys: list, open_episode: Any, scorer: Any, cache
 
 def validate(cfg: Any) -> None:
     """Check ``cfg.dataset`` and ``cfg.curation`` values; raise ConfigError naming the key."""
-    from ars.curation.rules import RULES, RuleError
+    from ars.curation.rule_config import RULES, RuleError
     from ars.scorers import SCORERS, ScorerParamsError, make_scorer
 
     d = cfg.dataset

@@ -1,5 +1,6 @@
-# The embedded default: a ManiSkill pick-and-place scene family, 20 clean expert demos and 40
-# mixed-quality rollouts (missed grasps, drops, pushes, pauses, regrasps), built once by `make demo`.
+# Rendered ManiSkill data for ARS on video: a pick-and-place scene family, 20 clean expert demos and 40
+# mixed-quality rollouts (missed grasps, drops, pushes, pauses, regrasps), built by train.py's data step
+# before the curate stage (sim_eval/dataset_build.py), once.
 name: maniskill_demo
 camera: observation.images.main
 datasets:
@@ -15,7 +16,7 @@ outcome:
   kind: feature          # the simulator's success check at the last frame
   feature: next.success
 build:
-  kind: maniskill_demo   # built if absent; generation is seeded and resumes if interrupted
+  kind: maniskill_demo   # built by train.py if absent; seeded, resumes if interrupted
   out: ${paths.data_dir}/maniskill_demo
   n_demos: 20
   n_rollouts: 40

@@ -1,5 +1,13 @@
-"""ManiSkill 3 pick-and-place scene, scripted expert, fault injection and LeRobot demo data.
+"""ManiSkill 3: the embedded pick-and-place scene family and everything made or measured in it.
 
-Importing this package loads no simulator; ``sim_eval.maniskill.scene`` registers
-``ArsPickPlace-v1`` and ``sim_eval.maniskill.generate`` builds the datasets.
+- the scene (``scene``, ``objects``, ``appearance``, ``success``), the end-effector controller and scripted
+  expert (``ee_control``, ``plan``, ``expert``), faults and the benchmark's behaviour mix (``faults``,
+  ``fault_mix``), episode simulation and recording (``rollout``, ``recording``, ``episode_record``);
+- datasets: ``generate`` (the rendered ``maniskill_demo`` data) and ``benchmark_data`` (the curation
+  benchmark's state-only data and banks of held-out states, ``banks``), written with ``lerobot_writer``;
+- evaluation: ``policy_rollout`` and ``checkpoint_eval`` (a checkpoint on a list of states, per-episode
+  journal) and ``stage`` (the evaluate stage with ``eval.kind=maniskill``).
+
+Importing this package loads no simulator; ``sim_eval.maniskill.scene`` registers ``ArsPickPlace-v1``.
+May import ``ars`` and ``policy``.
 """

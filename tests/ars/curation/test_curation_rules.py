@@ -3,7 +3,10 @@
 import numpy as np
 import pytest
 
-from ars.curation.rules import RuleConfig, RuleError, bin_index, candidates, keep_count, select
+from ars.curation.candidates import candidates
+from ars.curation.rule_config import RuleConfig, RuleError
+from ars.curation.rules import select
+from ars.curation.stage_bins import bin_index, keep_count
 from ars.data.curve import Curve, CurveError
 
 

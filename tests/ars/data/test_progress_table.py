@@ -10,7 +10,8 @@ import pytest
 
 from ars.common import atomic
 from ars.curation.__main__ import main
-from ars.curation.rules import RuleConfig, select
+from ars.curation.rule_config import RuleConfig
+from ars.curation.rules import select
 from ars.data import progress_table
 from ars.data.curve import CurveError, densify
 
