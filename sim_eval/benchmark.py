@@ -91,10 +91,16 @@ def main(argv: list[str]) -> int:
     except ArgError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    from hydra.errors import HydraException
+
     from ars.common.config import compose
     from sim_eval.maniskill.benchmark_data import BenchmarkArgs, build
 
-    cfg = compose(["experiment=maniskill_curation", *overrides])
+    try:
+        cfg = compose(["experiment=maniskill_curation", *overrides])
+    except HydraException as e:
+        print(f"error: {e} (other keys are train.py overrides)", file=sys.stderr)
+        return 2
     data = Path(cfg.dataset.build.out)
     out = Path(a["out"])
     t0 = time.perf_counter()
