@@ -2,8 +2,10 @@
 
 Layers: ``ars.common`` (utilities every package may import) < the rest of ``ars`` < ``policy`` <
 ``sim_eval``; ``real_robot`` uses only ``ars.common``; ``train.py`` sits on top. Nothing in ``ars``
-imports ``policy``, ``sim_eval`` or ``real_robot``. Inside ``ars`` each subpackage may import the
-ones listed before it (and itself), never a later one:
+imports ``policy``, ``sim_eval`` or ``real_robot``. Inside ``ars`` the subpackages form ranks,
+``common`` < ``data``, ``metrics``, ``vlm`` < ``harness``, ``curation`` < ``agent`` < ``scorers`` <
+``reports`` < ``scoring``: a subpackage imports itself and lower ranks only, never a sibling of its own
+rank (``tests/test_layers.py`` checks every import):
 
 - ``common``: config schemas and composing, CLI arguments, atomic writes, progress-bar pacing.
 - ``data``: trajectories, progress curves, episode scores, progress and candidate tables, and LeRobot

@@ -8,7 +8,8 @@ resumable, leased so several processes or machines can run this on one dataset a
 ``curate/progress.parquet`` (``episode_index, frame_index, progress``, + ``points``), ``scores.jsonl``,
 ``summary.json`` with the completion rate and per-agent usage, and per-episode timeline views.
 Selection uses the preset's rule; ``curation.rule=none`` scores only. ``dry_run=true`` prints the token
-estimate of an ARS run against a real endpoint and exits before any request.
+estimate of an ARS run against a real endpoint and exits before any request. The data must exist: embedded
+data that is missing (or built with other settings) stops with the command that generates it.
 """
 
 from __future__ import annotations

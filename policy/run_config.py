@@ -27,9 +27,10 @@ def validate(cfg: Any) -> None:
             raise ConfigError(f"train.{key} must be >= 1, got {t[key]}")
     if t.mixed_precision is not None:
         check_choice("train.mixed_precision", t.mixed_precision, ("no", "bf16", "fp16"))
-    for pool, w in (t.ratio or {}).items():
-        check_choice("train.ratio key", pool, ("demo", "rollout"))
-        if w < 0:
-            raise ConfigError(f"train.ratio.{pool} must be >= 0, got {w}")
+    for key, ratio in (("train.ratio", t.ratio), ("curation.train_ratio", cfg.curation.train_ratio)):
+        for pool, w in (ratio or {}).items():
+            check_choice(f"{key} key", pool, ("demo", "rollout"))
+            if w < 0:
+                raise ConfigError(f"{key}.{pool} must be >= 0, got {w}")
     if "curate" not in cfg.stages and not cfg.curate.from_run:
         raise ConfigError("stages without curate need curate.from_run=PATH (an earlier run directory)")

@@ -4,5 +4,6 @@ The operator logs trials at the cell (``python -m real_robot session start ...``
 ``python -m real_robot log ...``, and an engineer compares configurations afterwards
 (``python -m real_robot summary ...``). Pure logic lives in ``records``, ``protocol``, ``schedule``,
 ``stats``, ``summary`` and ``telemetry.screw_monitor``; disk, database, terminal and robot in the rest.
-Neither torch nor lerobot is imported here (the LeRobot telemetry feed imports lerobot when built).
+Neither torch nor lerobot is imported here (the LeRobot telemetry feed imports lerobot when built). Of the
+rest of the project it imports only the utilities in ``ars.common`` (``tests/test_layers.py`` checks it).
 """

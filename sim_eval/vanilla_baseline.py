@@ -16,6 +16,7 @@ import pandas as pd
 from omegaconf import open_dict
 
 from ars.common import atomic
+from sim_eval.run_files import curated_dir
 
 FOLDER = "baseline_vanilla"
 
@@ -24,8 +25,7 @@ def run(cfg: Any, run_dir: Path, curated: dict[str, Any]) -> dict[str, Any]:
     from policy import stage_train
     from sim_eval import stage_evaluate
 
-    src = Path(cfg.curate.from_run) if cfg.curate.from_run else Path(run_dir)
-    sel = pd.read_parquet(src / "curate" / "selection.parquet")
+    sel = pd.read_parquet(curated_dir(cfg, run_dir) / "curate" / "selection.parquet")
     base = Path(run_dir) / FOLDER
     sel["kept"] = True
     atomic.write_parquet(base / "curate" / "selection.parquet", sel)

@@ -27,7 +27,7 @@ from ars.harness.state import State
 from ars.harness.tools import STAGES, TOOLS, openai_schema
 from ars.harness.workflows import get_workflow
 
-log = logging.getLogger("ars.agent.session")
+log = logging.getLogger("ars.session")
 ReferenceLoader = Callable[[dict], list[np.ndarray]]
 
 

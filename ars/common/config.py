@@ -47,7 +47,9 @@ class OutcomeCfg:
 
 @dataclass
 class BuildCfg:
-    kind: str = "none"  # none | maniskill_demo (built if absent) | maniskill_benchmark (generated beforehand)
+    kind: str = (
+        "none"  # none | maniskill_demo (train.py builds it if absent) | maniskill_benchmark (beforehand)
+    )
     out: str = ""
     n_demos: int = 20
     n_rollouts: int = 40

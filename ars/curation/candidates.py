@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pandas as pd
 
 from ars.data.curve import Curve
 
@@ -42,3 +43,9 @@ def candidates(curve: Curve, horizon: int, include_tail: bool = False) -> Candid
         return Candidates(frames, p, delta, None, None)
     pp = curve.points[frames]
     return Candidates(frames, p, delta, pp, curve.points[ends] - pp)
+
+
+def zero_kept(roll: pd.DataFrame) -> np.ndarray:
+    """I_t of the zero rule over a candidate table: Δ_t > 0 (column ``_d``, in points when the rollouts
+    have them)."""
+    return roll["_d"].to_numpy() > 0

@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ars.curation.candidates import zero_kept
 from ars.curation.rule_config import RuleConfig
 from ars.curation.stage_bins import keep_count
 
@@ -24,7 +25,7 @@ def random_kept(roll: pd.DataFrame, rule: RuleConfig) -> tuple[np.ndarray, dict]
     """
     n = len(roll)
     if rule.random_ratio == "zero":
-        k = int((roll["_d"].to_numpy() > 0).sum())  # the zero rule's kept count
+        k = int(zero_kept(roll).sum())
         ratio = k / n
     else:
         ratio = float(rule.random_ratio)

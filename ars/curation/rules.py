@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ars.curation.candidates import candidates, chunk_starts
+from ars.curation.candidates import candidates, chunk_starts, zero_kept
 from ars.curation.random_keep import random_kept, random_report
 from ars.curation.rule_config import RuleConfig, RuleError
 from ars.curation.stage_bins import stage_kept
@@ -111,7 +111,7 @@ def select(
         if rule.name == "none":
             roll["kept"] = True
         elif rule.name == "zero":
-            roll["kept"] = _zero_kept(roll)
+            roll["kept"] = zero_kept(roll)
         elif rule.name == "random_keep":
             kept, report_random = random_kept(roll, rule)
             roll["kept"] = kept
@@ -147,11 +147,6 @@ def select(
         report_random,
     )
     return Selection(table=table[SELECTION_COLUMNS], summary=summary)
-
-
-def _zero_kept(roll: pd.DataFrame) -> np.ndarray:
-    """I_t of the zero rule: Δ_t > 0 (in points when the rollouts have them)."""
-    return roll["_d"].to_numpy() > 0
 
 
 def _demo_rows(episode: int, curve: Curve | None, rule: RuleConfig, last: int | None = None) -> pd.DataFrame:

@@ -10,5 +10,6 @@
 - :mod:`ars.data.lerobot_io`: LeRobotDataset v3 episodes as trajectories, with LeRobot's own classes
   (the only module of ``ars`` that imports lerobot, and only when a dataset is opened).
 
-May import ``ars.common``; everything here but ``lerobot_io`` is pure.
+May import ``ars.common``. ``trajectory``, ``curve`` and ``episode_score`` are pure; the table modules
+read and write parquet files; only ``lerobot_io`` touches LeRobot.
 """

@@ -3,7 +3,8 @@
 Pure functions over native predictions (numpy/pandas only): VOC (:mod:`.voc`), FPSR/EPCR (:mod:`.fpsr`),
 CMPG (:mod:`.cmpg`), the tolerance table (:mod:`.tolerance`), output conventions (:mod:`.normalization`)
 and dense-curve diagnostics (:mod:`.diagnostics`). :mod:`.table` reads the predictions file;
-``python -m ars.metrics`` runs it all (:mod:`.__main__`).
+``python -m ars.metrics`` runs it all (:mod:`.__main__`). Imports nothing of ``ars`` but the utilities
+(in the command line only).
 """
 
 from ars.metrics.cmpg import cmpg, cmpg_terms

@@ -2,12 +2,13 @@
 
 ``validate`` checks ``cfg.dataset`` and ``cfg.curation`` beyond their types and raises
 :class:`~ars.common.config.ConfigError` naming the key; the other builders read a validated config.
-The curate stage, ``python -m ars.score``, ``python -m ars.show_episode`` and the mismatch benchmark
-all build their catalog, scorer and rule here, so they agree.
+The curate stage, ``python -m ars.score`` and ``python -m ars.show_episode`` build their catalog, scorer
+and rule here, and the mismatch benchmark its scorer and batch settings, so they agree.
 """
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 from typing import Any
@@ -63,7 +64,8 @@ def require_built(cfg: Any) -> None:
     generates (``dataset.build.kind``) is not there yet (no ``manifest.json``, which generators write last).
     ``train.py`` builds ``maniskill_demo`` itself before the curate stage; scoring only reads."""
     b = cfg.dataset.build
-    if b.kind == "none" or (Path(b.out) / "manifest.json").is_file():
+    manifest = Path(b.out) / "manifest.json"
+    if b.kind == "none" or (manifest.is_file() and _same_build(b, manifest)):
         return
     if b.kind == "maniskill_demo":
         how = (
@@ -76,7 +78,18 @@ def require_built(cfg: Any) -> None:
             f"`python -m sim_eval.maniskill.benchmark_data out={b.out} rollouts={b.n_rollouts} "
             f"experts={b.n_demos} seed={b.seed}` (`make demo` and `make benchmark` do)"
         )
-    raise FileNotFoundError(f"no {b.kind} data at {b.out} (no manifest.json): generate it first with {how}")
+    what = "other settings" if manifest.is_file() else "no manifest.json"
+    raise FileNotFoundError(f"no {b.kind} data at {b.out} ({what}): generate it first with {how}")
+
+
+def _same_build(b: Any, manifest: Path) -> bool:
+    """Whether the built data matches ``dataset.build`` (sizes, seed, image size). Only ``maniskill_demo``
+    records them under ``params``; benchmark data is checked by its generator and the banks."""
+    if b.kind != "maniskill_demo":
+        return True
+    params = json.loads(manifest.read_text()).get("params") or {}
+    keys = ("n_demos", "n_rollouts", "seed", "image_size")
+    return all(params.get(k) == b[k] for k in keys)
 
 
 def score_configured(cfg: Any, keys: list, open_episode: Any, scorer: Any, cache: Any) -> dict:
@@ -137,7 +150,3 @@ def validate(cfg: Any) -> None:
         raise ConfigError(f"curation.lease_ttl_s must be > 0, got {c.lease_ttl_s}")
     if c.plot_episodes < 0:
         raise ConfigError(f"curation.plot_episodes must be >= 0, got {c.plot_episodes}")
-    for pool, w in (c.train_ratio or {}).items():
-        check_choice("curation.train_ratio key", pool, ("demo", "rollout"))
-        if w < 0:
-            raise ConfigError(f"curation.train_ratio.{pool} must be >= 0, got {w}")

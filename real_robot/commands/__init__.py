@@ -1,1 +1,1 @@
-"""The ``python -m real_robot`` subcommands, one module each."""
+"""The ``python -m real_robot`` subcommands, one module each (parsing with ``ars.common.cli_args``)."""

@@ -49,10 +49,23 @@ def test_the_data_step_checks_benchmark_data_and_skips_own_data(tmp_path):
     assert dataset_build.build(_cfg(tmp_path, "dataset=lerobot", "dataset.datasets.0.root=/x")) is None
 
 
-def test_train_ratio_of_a_method_is_checked_with_the_curation(tmp_path):
+def test_a_methods_train_ratio_is_checked_with_the_train_stage(tmp_path):
     from ars.common.config import ConfigError
+    from policy import run_config as train_config
 
     cfg = _cfg(tmp_path)
     cfg.curation.train_ratio = {"demo": 1.0, "expert": 0.0}
+    run_config.validate(cfg)  # a curation-only run does not train: nothing to check
     with pytest.raises(ConfigError, match="curation.train_ratio key='expert'"):
-        run_config.validate(cfg)
+        train_config.validate(cfg)
+
+
+def test_demo_data_built_with_other_settings_is_refused(tmp_path):
+    cfg = _cfg(tmp_path, "dataset=maniskill_demo")
+    out = tmp_path / "data" / "maniskill_demo"
+    out.mkdir(parents=True)
+    params = {"generator_version": 1, "n_demos": 20, "n_rollouts": 40, "seed": 0, "image_size": 128}
+    (out / "manifest.json").write_text(json.dumps({"params": params}))
+    run_config.require_built(cfg)
+    with pytest.raises(FileNotFoundError, match=r"other settings.*rollouts=80"):
+        run_config.require_built(_cfg(tmp_path, "dataset=maniskill_demo", "dataset.build.n_rollouts=80"))
