@@ -21,6 +21,7 @@ from collections.abc import Callable
 
 from tqdm.auto import tqdm
 
+from ars.common.progress import bar_interval
 from ars.data.episode_score import EpisodeScore
 from ars.data.trajectory import EpisodeKey, Trajectory, TrajectoryError
 from ars.scorers.base import Scorer
@@ -85,7 +86,12 @@ async def _score_all(
                 previous[k] = cached
     leases = Leases(cache.dir / "leases", ttl_s=ttl)
     bar = tqdm(
-        total=len(keys), initial=len(out), desc=f"scoring ({scorer.name})", unit="ep", disable=not progress
+        total=len(keys),
+        initial=len(out),
+        desc=f"scoring ({scorer.name})",
+        unit="ep",
+        disable=not progress,
+        mininterval=bar_interval(),
     )
     counts = {"cached": len(out), "failed": 0, "elsewhere": 0}
     sem = asyncio.Semaphore(concurrency)
@@ -102,7 +108,7 @@ async def _score_all(
             if not leases.acquire(k.dataset, k.local_index):
                 deferred.append(k)
                 counts["elsewhere"] += 1
-                bar.set_postfix(counts)
+                bar.set_postfix(counts, refresh=False)
                 return
             try:
                 done = cache.get(traj)  # another worker may have finished it just before we took the lease
@@ -113,8 +119,8 @@ async def _score_all(
                     counts["failed"] += out[k].status != "ok"
             finally:
                 leases.release(k.dataset, k.local_index)
+        bar.set_postfix(counts, refresh=False)  # shown with the next paced refresh
         bar.update(1)
-        bar.set_postfix(counts)
 
     beat = asyncio.create_task(heartbeat())
     try:

@@ -27,6 +27,7 @@ import pandas as pd
 
 from ars.common import atomic
 from ars.common.cli_args import Arg, parse_or_exit
+from ars.common.progress import bar_interval
 from ars.scorers.goal_progress import GOAL_WIDTH, GOALS_FEATURE, MAX_GOALS
 from sim_eval.libero import evaluate as ev
 from sim_eval.libero.goal_probe import GoalProbe
@@ -133,7 +134,9 @@ def write_dataset(cached: list[Path], root: Path, repo_id: str, image_size: int)
     feats = features(image_size)
     ds = create_dataset(root, repo_id, FPS, feats)
     rows = []
-    for i, path in enumerate(tqdm(cached, desc=f"writing {root.name}", unit="ep")):
+    for i, path in enumerate(
+        tqdm(cached, desc=f"writing {root.name}", unit="ep", mininterval=bar_interval())
+    ):
         with np.load(path) as z:
             meta = json.loads(str(z["meta"]))
             arrays = {k: z[k] for k in feats}
@@ -186,7 +189,13 @@ def main(argv: list[str]) -> int:
         return 2
     todo = [j for j in jobs if not cache_path(out, j).is_file()]
     args = (str(ckpt), suite.name, a["image_size"], a["max_steps"] or suite.max_steps, 0, str(out))
-    bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="collecting", unit="rollout")
+    bar = tqdm(
+        total=len(jobs),
+        initial=len(jobs) - len(todo),
+        desc="collecting",
+        unit="rollout",
+        mininterval=bar_interval(),
+    )
     ev.run_jobs(todo, _collect, args, a["workers"], bar)
     bar.close()
     root = write_dataset([cache_path(out, j) for j in jobs], out / "dataset", a["repo_id"], a["image_size"])

@@ -26,6 +26,7 @@ from typing import Any
 
 from ars.common import atomic
 from ars.common.cli_args import Arg, parse_or_exit
+from ars.common.progress import bar_interval
 from sim_eval.libero.runtime import LiberoUnavailable, prepare
 from sim_eval.libero.suites import Suite, get_suite
 
@@ -214,7 +215,12 @@ def evaluate(
     todo = [j for j in jobs if j not in done]
     args = (str(checkpoint), suite.name, image_size, max_steps or suite.max_steps, videos, str(work))
     bar = tqdm(
-        total=len(jobs), initial=len(done), desc=f"LIBERO {suite.name}", unit="rollout", disable=not progress
+        total=len(jobs),
+        initial=len(done),
+        desc=f"LIBERO {suite.name}",
+        unit="rollout",
+        disable=not progress,
+        mininterval=bar_interval(),
     )
     done.update(run_jobs(todo, _run, args, workers, bar))
     bar.close()

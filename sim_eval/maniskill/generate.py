@@ -19,6 +19,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from ars.common.atomic import write_json
+from ars.common.progress import bar_interval
 from sim_eval.maniskill.cli_args import ArgError, GenerateArgs, parse_args
 from sim_eval.maniskill.episode_record import EpisodeRecord, load_record, save_record
 from sim_eval.maniskill.features import FPS
@@ -84,7 +85,13 @@ def simulate_missing(out_dir: Path, args: GenerateArgs) -> dict[str, float]:
 
     env = make_env(args.image_size)
     try:
-        bar = tqdm(missing, desc="simulating episodes", unit="ep", disable=not args.progress)
+        bar = tqdm(
+            missing,
+            desc="simulating episodes",
+            unit="ep",
+            disable=not args.progress,
+            mininterval=bar_interval(),
+        )
         for source, index in bar:
             record, spent = simulate_episode(env, source, episode_seed(args.seed, source, index))
             save_record(record, cache_path(out_dir, source, index))

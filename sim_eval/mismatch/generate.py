@@ -27,6 +27,7 @@ import pandas as pd
 
 from ars.common import atomic
 from ars.common.cli_args import Arg, parse_or_exit
+from ars.common.progress import bar_interval
 
 GENERATOR_VERSION = 1  # bump when the scene, expert, verification or recording change what is produced
 REPO_ID = "ars_learn/semantic_mismatch"
@@ -152,7 +153,13 @@ def build(a: dict) -> dict:
 
         env = make_env(a["image_size"], catalogue="benchmark")
         try:
-            bar = tqdm(total=a["size"], initial=a["size"] - len(todo), desc="mismatch pairs", unit="pair")
+            bar = tqdm(
+                total=a["size"],
+                initial=a["size"] - len(todo),
+                desc="mismatch pairs",
+                unit="pair",
+                mininterval=bar_interval(),
+            )
             for i in todo:
                 generate_pair(env, a, i)
                 bar.update(1)
