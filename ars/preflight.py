@@ -33,7 +33,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """CLI entry point; returns the exit status (0 ready, 1 not ready, 2 bad arguments)."""
     from ars.vlm.config import load_vlm_config
     from ars.vlm.errors import VLMConfigError
-    from ars.vlm.preflight import format_report, parse_args, run_checks
+    from ars.vlm.preflight import format_report, one_line, parse_args, run_checks
 
     args = list(sys.argv[1:] if argv is None else argv)
     if any(a in ("-h", "--help") for a in args):
@@ -43,7 +43,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         name, overrides = parse_args(args)
         cfg = load_vlm_config(name, overrides)
     except VLMConfigError as e:
-        print(f"error: {' '.join(str(e).split())}", file=sys.stderr)
+        print(f"error: {one_line(e)}", file=sys.stderr)
         return 2
     start = time.perf_counter()
     checks = asyncio.run(run_checks(cfg))

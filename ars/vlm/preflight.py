@@ -74,7 +74,7 @@ async def _check_models(client: VLMClient, cfg: VLMConfig) -> Check:
     except VLMUnavailable as e:
         return Check(name, "FAIL", f"cannot reach {cfg.base_url}: {e.last_error}", _REACH_FIX)
     except VLMError as e:
-        return Check(name, "FAIL", f"cannot list models at {cfg.base_url}: {_one_line(e)}", _REACH_FIX)
+        return Check(name, "FAIL", f"cannot list models at {cfg.base_url}: {one_line(e)}", _REACH_FIX)
     if cfg.model not in ids:
         served = ", ".join(ids) or "none"
         fix = f"set vlm.model={ids[0]}" if ids else "load a model on the server"
@@ -99,7 +99,7 @@ async def _check_tools(client: VLMClient, replies: list[Reply]) -> Check:
         fix = hint_for(e.status, e.server_message) or TOOL_PARSER_FIX
         return Check(name, "FAIL", f"HTTP {e.status}: {e.server_message}", fix)
     except VLMError as e:
-        return Check(name, "FAIL", _one_line(e), _REACH_FIX)
+        return Check(name, "FAIL", one_line(e), _REACH_FIX)
     replies.append(reply)
     if not reply.tool_calls:
         if "<tool_call>" in reply.text or "<function=" in reply.text:
@@ -157,7 +157,7 @@ async def _ask_colour(cfg: VLMConfig, media_in_tool: bool, replies: list[Reply])
     except VLMRequestError as e:
         return False, f"rejected (HTTP {e.status}: {e.server_message[:120]})"
     except VLMError as e:
-        return False, f"failed ({_one_line(e)[:160]})"
+        return False, f"failed ({one_line(e)[:160]})"
     replies.append(reply)
     if "red" in reply.text.lower():
         return True, "the model named the colour"
@@ -221,7 +221,7 @@ async def _check_thinking(cfg: VLMConfig, replies: list[Reply]) -> Check:
                 name, "FAIL", detail, "set vlm.thinking=null (this server has no such template switch)"
             )
         except VLMError as e:
-            return Check(name, "FAIL", _one_line(e), _REACH_FIX)
+            return Check(name, "FAIL", one_line(e), _REACH_FIX)
         replies.append(got[on])
     on_r, off_r = got[True], got[False]
     kw = cfg.thinking_kwarg
@@ -253,7 +253,8 @@ def _probe_tokens(cfg: VLMConfig) -> int:
     return min(cfg.max_tokens or PROBE_MAX_TOKENS, PROBE_MAX_TOKENS)
 
 
-def _one_line(e: BaseException) -> str:
+def one_line(e: BaseException) -> str:
+    """An error message on one line (servers return multi-line bodies)."""
     return " ".join(str(e).split())
 
 
