@@ -16,7 +16,7 @@ from pathlib import Path
 import hydra
 from omegaconf import DictConfig, OmegaConf
 
-from ars.common.config import ConfigError, register, validate_run
+from ars.common.config import ConfigError, register
 
 register()
 os.environ.setdefault("SVT_LOG", "1")  # LeRobot's AV1 encoder prints a banner per episode otherwise
@@ -28,7 +28,6 @@ def validate(cfg: DictConfig) -> None:
     stages that run); raise ConfigError naming the key."""
     from ars.scoring import run_config as curation_config
 
-    validate_run(cfg)
     curation_config.validate(cfg)
     if "train" in cfg.stages:
         from policy import run_config as train_config

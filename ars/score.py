@@ -23,7 +23,7 @@ def main(argv: list[str] | None = None) -> int:
     from omegaconf import OmegaConf
 
     from ars.common.cli_args import split_own
-    from ars.common.config import REPO_ROOT, ConfigError, compose, validate_run
+    from ars.common.config import REPO_ROOT, ConfigError, compose
     from ars.scoring import run_config, stage_curate
     from ars.scoring.dry_run import estimate
 
@@ -37,7 +37,6 @@ def main(argv: list[str] | None = None) -> int:
     OmegaConf.set_struct(cfg, False)
     cfg.run_dir = str(out)
     try:
-        validate_run(cfg)
         run_config.validate(cfg)
         if own.get("dry_run", "false").lower() in ("1", "true", "yes"):
             if cfg.curation.scorer.name != "ars" or (cfg.vlm or {}).get("name") == "sim_oracle":

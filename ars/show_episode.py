@@ -16,7 +16,7 @@ def main(argv: list[str] | None = None) -> int:
     from hydra.errors import HydraException
 
     from ars.common.cli_args import split_own
-    from ars.common.config import ConfigError, compose, validate_run
+    from ars.common.config import ConfigError, compose
     from ars.scoring import run_config
     from ars.scoring.show_episode import NotScored, show_episode
 
@@ -26,7 +26,6 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         cfg = compose(["stages=[curate]", "run_dir=.", *overrides])
-        validate_run(cfg)
         run_config.validate(cfg)
         paths = show_episode(cfg, int(own["episode"]), Path(own.get("out") or "."))
     except (HydraException, ConfigError, NotScored, ValueError, FileNotFoundError) as e:

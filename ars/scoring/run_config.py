@@ -1,6 +1,6 @@
 """The dataset and curation parts of a run config, checked and turned into the objects scoring uses.
 
-``validate`` checks ``cfg.dataset`` and ``cfg.curation`` beyond their types and raises
+``validate`` checks the shared keys, ``cfg.dataset`` and ``cfg.curation`` beyond their types and raises
 :class:`~ars.common.config.ConfigError` naming the key; the other builders read a validated config.
 The curate stage, ``python -m ars.score`` and ``python -m ars.show_episode`` build their catalog, scorer
 and rule here, and the mismatch benchmark its scorer and batch settings, so they agree.
@@ -15,7 +15,7 @@ from typing import Any
 
 from omegaconf import OmegaConf
 
-from ars.common.config import ConfigError, check_choice
+from ars.common.config import ConfigError, check_choice, validate_run
 from ars.data.lerobot_io import OUTCOME_KINDS, SOURCES, DatasetSpec, EpisodeCatalog, OutcomeSpec
 
 VLM_SCORERS = ("ars", "gvl", "topreward")  # scorers that query the endpoint of the top-level ``vlm`` group
@@ -112,10 +112,12 @@ def score_configured(cfg: Any, keys: list, open_episode: Any, scorer: Any, cache
 
 
 def validate(cfg: Any) -> None:
-    """Check ``cfg.dataset`` and ``cfg.curation`` values; raise ConfigError naming the key."""
+    """Check the keys every run has (``validate_run``), then ``cfg.dataset`` and ``cfg.curation`` values:
+    all a scoring run needs. Raises ConfigError naming the key."""
     from ars.curation.rule_config import RULES, RuleError
     from ars.scorers import SCORERS, ScorerParamsError, make_scorer
 
+    validate_run(cfg)
     d = cfg.dataset
     if not d.datasets:
         raise ConfigError("dataset.datasets is empty; list at least one {name, repo_id, root, source}")
