@@ -111,7 +111,6 @@ def train(out: Path, built: Any, pools: ChunkPools, chunks: StateChunks, s: Trai
     """Train (or resume) and return the training summary (identical on every rank)."""
     import torch
     from torch.utils.tensorboard import SummaryWriter
-    from tqdm.auto import tqdm
 
     from policy.distributed import make_accelerator, per_rank_batch, resolve_mixed_precision
 
@@ -148,15 +147,14 @@ def train(out: Path, built: Any, pools: ChunkPools, chunks: StateChunks, s: Trai
     writer = SummaryWriter(str(out / "tb")) if main else None
     model.train()
     t0 = time.perf_counter()
-    from ars.common.progress import bar_interval
+    from ars.common.progress import progress_bar
 
-    bar = tqdm(
+    bar = progress_bar(
         total=s.steps,
         initial=step,
         desc="training",
         unit="step",
         disable=not (s.progress and main),
-        mininterval=bar_interval(),
     )
     loss_value = float("nan")
     stream = iter(sampler)

@@ -5,8 +5,8 @@
   every run shares and :class:`~ars.common.config.ConfigError`.
 - :mod:`ars.common.cli_args`: ``key=value`` command-line arguments with named errors.
 - :mod:`ars.common.atomic`: atomic file writes (a crash never leaves half a file).
-- :mod:`ars.common.progress`: progress-bar pacing (a live bar in a terminal, a line every few seconds
-  in a log).
+- :mod:`ars.common.progress`: ``progress_bar``, the one progress-bar factory (a live bar in a terminal,
+  a line every few seconds in a log).
 
 Imports nothing else of the project and neither torch nor lerobot (a test checks it).
 """

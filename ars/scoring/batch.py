@@ -19,9 +19,7 @@ from __future__ import annotations
 import asyncio
 from collections.abc import Callable
 
-from tqdm.auto import tqdm
-
-from ars.common.progress import bar_interval
+from ars.common.progress import progress_bar
 from ars.data.episode_score import EpisodeScore
 from ars.data.trajectory import EpisodeKey, Trajectory, TrajectoryError
 from ars.scorers.base import Scorer
@@ -85,13 +83,12 @@ async def _score_all(
             if cached is not None:
                 previous[k] = cached
     leases = Leases(cache.dir / "leases", ttl_s=ttl)
-    bar = tqdm(
+    bar = progress_bar(
         total=len(keys),
         initial=len(out),
         desc=f"scoring ({scorer.name})",
         unit="ep",
         disable=not progress,
-        mininterval=bar_interval(),
     )
     counts = {"cached": len(out), "failed": 0, "elsewhere": 0}
     sem = asyncio.Semaphore(concurrency)

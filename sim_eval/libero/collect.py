@@ -27,7 +27,7 @@ import pandas as pd
 
 from ars.common import atomic
 from ars.common.cli_args import Arg, parse_or_exit
-from ars.common.progress import bar_interval
+from ars.common.progress import progress_bar
 from ars.scorers.goal_progress import GOAL_WIDTH, GOALS_FEATURE, MAX_GOALS
 from sim_eval.libero import evaluate as ev
 from sim_eval.libero.goal_probe import GoalProbe
@@ -127,16 +127,12 @@ def _collect(job: ev.Job) -> Path:
 
 def write_dataset(cached: list[Path], root: Path, repo_id: str, image_size: int) -> Path:
     """(Re)write the LeRobotDataset at ``root`` from cached rollouts, with the per-episode sidecar."""
-    from tqdm.auto import tqdm
-
     from sim_eval.dataset_writer import create_dataset
 
     feats = features(image_size)
     ds = create_dataset(root, repo_id, FPS, feats)
     rows = []
-    for i, path in enumerate(
-        tqdm(cached, desc=f"writing {root.name}", unit="ep", mininterval=bar_interval())
-    ):
+    for i, path in enumerate(progress_bar(cached, desc=f"writing {root.name}", unit="ep")):
         with np.load(path) as z:
             meta = json.loads(str(z["meta"]))
             arrays = {k: z[k] for k in feats}
@@ -160,8 +156,6 @@ def write_dataset(cached: list[Path], root: Path, repo_id: str, image_size: int)
 
 
 def main(argv: list[str]) -> int:
-    from tqdm.auto import tqdm
-
     spec = {
         "checkpoint": Arg(str, help="the behaviour policy: a LeRobot pretrained_model folder"),
         "out": Arg(str, help="output folder: dataset/ and cache/"),
@@ -189,12 +183,11 @@ def main(argv: list[str]) -> int:
         return 2
     todo = [j for j in jobs if not cache_path(out, j).is_file()]
     args = (str(ckpt), suite.name, a["image_size"], a["max_steps"] or suite.max_steps, 0, str(out))
-    bar = tqdm(
+    bar = progress_bar(
         total=len(jobs),
         initial=len(jobs) - len(todo),
         desc="collecting",
         unit="rollout",
-        mininterval=bar_interval(),
     )
     ev.run_jobs(todo, _collect, args, a["workers"], bar)
     bar.close()

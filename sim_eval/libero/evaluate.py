@@ -26,7 +26,7 @@ from typing import Any
 
 from ars.common import atomic
 from ars.common.cli_args import Arg, parse_or_exit
-from ars.common.progress import bar_interval
+from ars.common.progress import progress_bar
 from sim_eval.libero.runtime import LiberoUnavailable, prepare
 from sim_eval.libero.suites import Suite, get_suite
 
@@ -208,19 +208,16 @@ def evaluate(
 ) -> list[dict]:
     """Run the unfinished rollouts of one checkpoint into ``work`` (``rollouts/``, ``videos/``); returns
     every rollout result (finished earlier or now)."""
-    from tqdm.auto import tqdm
-
     jobs = plan(suite.n_tasks, tasks, rollouts, seed)
     done = {j: json.loads(result_path(work, j).read_text()) for j in jobs if result_path(work, j).is_file()}
     todo = [j for j in jobs if j not in done]
     args = (str(checkpoint), suite.name, image_size, max_steps or suite.max_steps, videos, str(work))
-    bar = tqdm(
+    bar = progress_bar(
         total=len(jobs),
         initial=len(done),
         desc=f"LIBERO {suite.name}",
         unit="rollout",
         disable=not progress,
-        mininterval=bar_interval(),
     )
     done.update(run_jobs(todo, _run, args, workers, bar))
     bar.close()

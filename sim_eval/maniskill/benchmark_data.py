@@ -32,7 +32,7 @@ import numpy as np
 
 from ars.common import atomic
 from ars.common.cli_args import Arg, ArgError, parse
-from ars.common.progress import bar_interval
+from ars.common.progress import progress_bar
 from sim_eval.maniskill import banks
 from sim_eval.maniskill.fault_mix import (
     DEFAULT_WEIGHTS,
@@ -145,8 +145,6 @@ def _prepare_cache(out: Path, key: dict, rendered: bool) -> None:
 
 def _simulate(out: Path, a: BenchmarkArgs, rendered: bool) -> dict:
     """Simulate (or, ``rendered``, replay with the camera) every episode not cached yet."""
-    from tqdm.auto import tqdm
-
     from sim_eval.maniskill.episode_record import load_record, save_record
     from sim_eval.maniskill.rollout import simulate_plan
 
@@ -164,7 +162,7 @@ def _simulate(out: Path, a: BenchmarkArgs, rendered: bool) -> dict:
     t0 = time.perf_counter()
     env = make_env(a.image_size)
     desc = "rendering episodes" if rendered else "simulating episodes"
-    bar = tqdm(todo, desc=desc, unit="ep", disable=not a.progress, mininterval=bar_interval())
+    bar = progress_bar(todo, desc=desc, unit="ep", disable=not a.progress)
     try:
         for kind, i in bar:
             s = episode_seed(a.seed, kind, i)

@@ -19,7 +19,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from ars.common.atomic import write_json
-from ars.common.progress import bar_interval
+from ars.common.progress import progress_bar
 from sim_eval.maniskill.cli_args import ArgError, GenerateArgs, parse_args
 from sim_eval.maniskill.episode_record import EpisodeRecord, load_record, save_record
 from sim_eval.maniskill.features import FPS
@@ -78,19 +78,16 @@ def simulate_missing(out_dir: Path, args: GenerateArgs) -> dict[str, float]:
     timings = Counter({"render": 0.0, "simulate": 0.0, "episodes": 0})
     if not missing:
         return dict(timings)
-    from tqdm import tqdm
-
     from sim_eval.maniskill.rollout import episode_seed, simulate_episode
     from sim_eval.maniskill.scene import make_env
 
     env = make_env(args.image_size)
     try:
-        bar = tqdm(
+        bar = progress_bar(
             missing,
             desc="simulating episodes",
             unit="ep",
             disable=not args.progress,
-            mininterval=bar_interval(),
         )
         for source, index in bar:
             record, spent = simulate_episode(env, source, episode_seed(args.seed, source, index))

@@ -53,8 +53,6 @@ def write_dataset(
     """(Re)write the dataset at ``root`` from ``records`` (a partial dataset there is deleted first);
     ``extra_features`` are LeRobot feature specs recorded beside the demo data's. ``image_size`` None:
     episodes simulated without rendering, written without the camera video."""
-    from tqdm.auto import tqdm
-
     from sim_eval.dataset_writer import create_dataset
 
     root = Path(root)
@@ -64,15 +62,14 @@ def write_dataset(
     ds = create_dataset(root, repo_id, fps, features)
     rows: list[dict] = []
     keys = [k for k in features if k != IMAGE_KEY]
-    from ars.common.progress import bar_interval
+    from ars.common.progress import progress_bar
 
-    bar = tqdm(
+    bar = progress_bar(
         records,
         total=total,
         desc=f"writing {root.name}",
         unit="ep",
         disable=not progress,
-        mininterval=bar_interval(),
     )
     for episode_index, record in enumerate(bar):
         arrays, task = record.arrays, record.meta.instruction

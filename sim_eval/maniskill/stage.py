@@ -13,14 +13,12 @@ from pathlib import Path
 from typing import Any
 
 from ars.common import atomic
-from ars.common.progress import bar_interval
+from ars.common.progress import progress_bar
 from sim_eval.checkpoint_results import best_checkpoint, summarize
 from sim_eval.run_files import checkpoints_dir, curated_dir, retained_ratio
 
 
 def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
-    from tqdm.auto import tqdm
-
     from sim_eval.maniskill.checkpoint_eval import (
         check_results_folder,
         evaluate_states,
@@ -45,9 +43,7 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     env = None
     results = []
     total = len(ckpts) * len(states)
-    bar = tqdm(
-        total=total, desc="evaluating", unit="ep", disable=not cfg.progress_bars, mininterval=bar_interval()
-    )
+    bar = progress_bar(total=total, desc="evaluating", unit="ep", disable=not cfg.progress_bars)
     for ckpt in ckpts:
         step = int(ckpt.name)
         path = out / "results" / f"{ckpt.name}.json"

@@ -27,7 +27,7 @@ import pandas as pd
 
 from ars.common import atomic
 from ars.common.cli_args import Arg, parse_or_exit
-from ars.common.progress import bar_interval
+from ars.common.progress import progress_bar
 
 GENERATOR_VERSION = 1  # bump when the scene, expert, verification or recording change what is produced
 REPO_ID = "ars_learn/semantic_mismatch"
@@ -135,8 +135,6 @@ def _pair_rows(out: Path, n: int) -> list[dict]:
 
 def build(a: dict) -> dict:
     """Generate missing pairs and (re)write the dataset, pairs table and manifest; returns the manifest."""
-    from tqdm.auto import tqdm
-
     out = Path(a["out"])
     key = settings(a)
     manifest_path = out / "manifest.json"
@@ -153,12 +151,11 @@ def build(a: dict) -> dict:
 
         env = make_env(a["image_size"], catalogue="benchmark")
         try:
-            bar = tqdm(
+            bar = progress_bar(
                 total=a["size"],
                 initial=a["size"] - len(todo),
                 desc="mismatch pairs",
                 unit="pair",
-                mininterval=bar_interval(),
             )
             for i in todo:
                 generate_pair(env, a, i)
