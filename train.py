@@ -83,6 +83,7 @@ def main(cfg: DictConfig) -> None:
     from ars.data.curve import CurveError
     from ars.data.trajectory import TrajectoryError
     from ars.scorers import UnknownScorer
+    from ars.scoring.errors import ScoringError
     from policy.build import PolicyConfigError
     from policy.chunk_pools import PoolError
     from policy.distributed import DistributedError
@@ -128,6 +129,7 @@ def main(cfg: DictConfig) -> None:
         EnvStateError,
         BankError,
         ResultsError,
+        ScoringError,
     ) as e:
         print(f"error: {e}", file=sys.stderr)
         sys.exit(2)

@@ -26,6 +26,7 @@ def main(argv: list[str] | None = None) -> int:
     from ars.common.config import REPO_ROOT, ConfigError, compose
     from ars.scoring import run_config, stage_curate
     from ars.scoring.dry_run import estimate
+    from ars.scoring.errors import ScoringError
 
     own, overrides = split_own(list(sys.argv[1:] if argv is None else argv), ("out", "dry_run"))
     try:
@@ -48,7 +49,7 @@ def main(argv: list[str] | None = None) -> int:
                 print(estimate(cfg))
             return 0
         result = stage_curate.run(cfg, out)
-    except (ConfigError, ValueError, FileNotFoundError) as e:
+    except (ConfigError, ValueError, FileNotFoundError, ScoringError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     usage = result.get("ars_usage") or {}

@@ -6,6 +6,7 @@ defaults:
   - dataset: maniskill_mix   # make demo generates it first; dataset=maniskill_demo: rendered, for ARS
   - curation: privileged
   - policy: mlp_chunk
+  - ray: local         # where executor=ray runs: local (this machine) | cluster (ray.address=auto)
   - vlm: null          # vlm=<endpoint> for ARS scorers: qwen36_27b_vllm, openai_compatible, sim_oracle
   - experiment: null   # experiment=<name>: an overlay reproducing a setting of the paper
 

@@ -104,7 +104,7 @@ python_env() {
     say "installing the project and its extras into .venv (first time: a few minutes, ~6 GB)"
     # This machine's pip config may name local indexes that are absent; those warnings are noise.
     .venv/bin/python -m pip install -q --upgrade pip 2>&1 | { grep -v "^WARNING: Location" || true; }
-    .venv/bin/python -m pip install -q -e ".[dev]" 2>&1 | { grep -v "^WARNING: Location" || true; }
+    .venv/bin/python -m pip install -q -e ".[dev,ray]" 2>&1 | { grep -v "^WARNING: Location" || true; }
     libero_packages
     echo "$want" > "$stamp"
     say "installed"

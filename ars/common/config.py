@@ -92,8 +92,30 @@ class CurationCfg:
     retry_failed: bool = False
     concurrency: int = 1  # episodes scored at once (ARS: requests in flight come from the vlm config too)
     max_runs: int = 2  # a failed episode is retried on reruns until it has been run this many times
+    max_infra_runs: int = 5  # ... and until its endpoint failed it in this many runs (unreachable, 5xx)
+    min_completion: float = 0.95  # stop before selection when a smaller share of the episodes was scored
+    endpoint_check: str = "quick"  # quick: models list + one tiny completion per endpoint first | none
+    executor: str = "local"  # local (this process) | ray (actors over a Ray cluster: see the `ray` group)
     lease_ttl_s: float = 600.0  # a worker's episode lease expires this long after its last heartbeat
     plot_episodes: int = 6
+
+
+@dataclass
+class RayActorsCfg:
+    actors: int = 2  # Ray actors doing the work; each loads its model/scorer once and runs many items
+    num_cpus: float = 1.0  # Ray resources each actor asks for
+    num_gpus: float = 0.0
+
+
+@dataclass
+class RayCfg:
+    """The ``ray`` group: where Ray runs and what each actor asks for (``executor=ray``)."""
+
+    address: str | None = None  # null: start a local Ray; "auto" or "ray://HEAD:10001" joins a cluster
+    local_cpus: int | None = None  # a local Ray only: CPUs it may use (null: all of this machine's)
+    max_restarts: int = 3  # a lost actor is restarted this many times; its unfinished items run again
+    scoring: RayActorsCfg = field(default_factory=RayActorsCfg)
+    eval: RayActorsCfg = field(default_factory=RayActorsCfg)
 
 
 @dataclass
@@ -167,6 +189,7 @@ class Config:
     # baseline=vanilla: also train and evaluate a policy on every chunk in the same run (the report puts it
     # beside the curated one); doubles the training cost. null: no baseline.
     baseline: str | None = None
+    ray: RayCfg = field(default_factory=RayCfg)
     vlm: Any = None  # the `vlm` group: an endpoint (ars/vlm/config.py) or sim_oracle; needed by curation=ars*
 
 

@@ -1,7 +1,9 @@
 """The VLM endpoint(s) a scorer (ARS, GVL, TOPReward) talks to, built from the top-level ``vlm`` config
 group: one client per endpoint shared by the episodes of a batch (its
 concurrency cap and token budget hold per endpoint and run), a client of its own for a lone ``score``
-call, and episodes spread over ``vlm.extra_endpoints`` by global episode index.
+call, and episodes spread over ``vlm.extra_endpoints`` by global episode index. The endpoints share one
+circuit breaker (:mod:`ars.vlm.health`): an episode whose endpoint is out of rotation goes to the next one
+still in it, and :meth:`Endpoints.unavailable` tells the batch when none is left.
 """
 
 from __future__ import annotations
@@ -14,6 +16,8 @@ import numpy as np
 from ars.data.trajectory import Trajectory
 from ars.vlm.client import VLMClient
 from ars.vlm.config import VLMConfig
+from ars.vlm.errors import EndpointOutOfRotation
+from ars.vlm.health import EndpointHealth, Health
 
 ORACLE = "sim_oracle"
 
@@ -38,6 +42,20 @@ class Endpoints:
         self.config = VLMConfig.from_dict(fields)
         self.configs = [self.config, *(replace(self.config, base_url=str(u)) for u in extra)]
         self._shared: dict[int, VLMClient] = {}
+        self.health: Health = EndpointHealth(self.config.breaker_failures)
+
+    def use_health(self, health: Health) -> None:
+        """Share ``health`` (e.g. one board for all Ray workers) instead of this process's own."""
+        self.health = health
+        for client in self._shared.values():
+            client.health = health
+
+    def unavailable(self) -> str | None:
+        """None while an endpoint is in rotation; else why every one is out (one line per endpoint)."""
+        urls = [c.base_url for c in self.configs]
+        if not all(self.health.is_open(u) for u in urls):
+            return None
+        return "; ".join(f"{u}: {self.health.reason(u)}" for u in urls)
 
     def provenance(self) -> dict[str, Any]:
         """What the server sees and what changes its answers (no API key: only its variable's name)."""
@@ -49,11 +67,17 @@ class Endpoints:
 
     def client(self, trajectory: Trajectory, shared: bool) -> VLMClient:
         """The client for this episode: the batch's shared one for its endpoint, or a new one."""
-        i = trajectory.key.index % len(self.configs)
+        n = len(self.configs)
+        first = trajectory.key.index % n
+        up = [j % n for j in range(first, first + n) if not self.health.is_open(self.configs[j % n].base_url)]
+        if not up:
+            url = self.configs[first].base_url
+            raise EndpointOutOfRotation(url, self.health.reason(url))
+        i = up[0]
         if not shared:
-            return VLMClient(self.configs[i])
+            return VLMClient(self.configs[i], health=self.health)
         if i not in self._shared:
-            self._shared[i] = VLMClient(self.configs[i])
+            self._shared[i] = VLMClient(self.configs[i], health=self.health)
         return self._shared[i]
 
     async def release(self, client: VLMClient) -> None:

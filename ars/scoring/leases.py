@@ -1,7 +1,14 @@
 """Per-episode leases so several processes or machines can score one dataset without scoring an episode
 twice. A lease is a small file created exclusively (``O_EXCL``) next to the score cache; its owner renews
-it (a heartbeat touches its mtime) while scoring and deletes it when the score is written. A lease not
-renewed for ``ttl_s`` seconds belongs to a dead worker and may be taken over.
+it (a heartbeat touches its mtime) while scoring and deletes it when the score is written. A lease is
+stale, and may be taken over, when its owner ran on this host and that process is gone (checked at once,
+so a restart after a crash resumes immediately), or when it was not renewed for ``ttl_s`` seconds (an
+owner on another host: its death cannot be seen from here). :meth:`Leases.sweep` removes stale leases and
+empty folders at the end of a batch, so none are left behind.
+
+Needed when independent processes or machines score one dataset (several ``python -m ars.score`` on a
+shared filesystem). Under ``curation.executor=ray`` episodes are sharded by Ray, so no two workers share
+one; the leases then only keep a Ray run apart from a local run on the same data.
 
 Works on any filesystem with atomic exclusive create (local disks, NFSv3+). Taking over a stale lease
 writes the new owner and reads it back; of two workers racing for the same stale lease the one whose
@@ -18,7 +25,23 @@ from pathlib import Path
 
 
 def worker_id() -> str:
+    """``host:pid:nonce``: who holds a lease (the pid lets a worker on the same host see its death)."""
     return f"{socket.gethostname()}:{os.getpid()}:{uuid.uuid4().hex[:8]}"
+
+
+def dead_on_this_host(owner: str | None) -> bool:
+    """True when ``owner`` (a :func:`worker_id`) names a process of this host that no longer exists."""
+    host, _, rest = (owner or "").partition(":")
+    pid_text = rest.partition(":")[0]
+    if host != socket.gethostname() or not pid_text.isdigit():
+        return False
+    try:
+        os.kill(int(pid_text), 0)
+    except ProcessLookupError:
+        return True
+    except PermissionError:  # alive, owned by another user
+        return False
+    return False
 
 
 class Leases:
@@ -39,16 +62,16 @@ class Leases:
 
     def stale(self, p: Path) -> bool:
         try:
-            return time.time() - p.stat().st_mtime > self.ttl_s
+            expired = time.time() - p.stat().st_mtime > self.ttl_s
         except FileNotFoundError:
             return True
+        return expired or dead_on_this_host(self._owner_of(p))
 
     def acquire(self, dataset: str, local_index: int) -> bool:
         """True when this worker now holds the episode's lease."""
         p = self.path(dataset, local_index)
-        p.parent.mkdir(parents=True, exist_ok=True)
         try:
-            fd = os.open(p, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+            fd = self._create(p)
         except FileExistsError:
             if not self.stale(p):
                 return self._owner_of(p) == self.owner
@@ -63,6 +86,16 @@ class Leases:
                 f.write(self.owner)
         self.held.add(p)
         return True
+
+    @staticmethod
+    def _create(p: Path) -> int:
+        for _ in range(3):  # another worker's sweep may remove the empty folder between mkdir and open
+            p.parent.mkdir(parents=True, exist_ok=True)
+            try:
+                return os.open(p, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+            except FileNotFoundError:
+                continue
+        return os.open(p, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
 
     def held_by_other(self, dataset: str, local_index: int) -> bool:
         p = self.path(dataset, local_index)
@@ -81,3 +114,20 @@ class Leases:
         if self._owner_of(p) == self.owner:
             p.unlink(missing_ok=True)
         self.held.discard(p)
+
+    def sweep(self) -> int:
+        """Delete stale leases (dead owners) and empty folders; live workers' leases stay. Returns the
+        number of lease files removed."""
+        if not self.folder.is_dir():
+            return 0
+        removed = 0
+        for p in self.folder.glob("*/*.lease*"):
+            if p not in self.held and self.stale(p):
+                p.unlink(missing_ok=True)
+                removed += 1
+        for d in [*self.folder.glob("*"), self.folder]:
+            try:
+                d.rmdir()  # only empty folders go; a folder a live worker uses stays
+            except OSError:
+                pass
+        return removed

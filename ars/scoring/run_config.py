@@ -16,10 +16,12 @@ from typing import Any
 from omegaconf import OmegaConf
 
 from ars.common.config import ConfigError, check_choice, validate_run
+from ars.common.ray_cluster import validate_ray
 from ars.data.lerobot_io import OUTCOME_KINDS, SOURCES, DatasetSpec, EpisodeCatalog, OutcomeSpec
 
 VLM_SCORERS = ("ars", "gvl", "topreward")  # scorers that query the endpoint of the top-level ``vlm`` group
 BUILD_KINDS = ("none", "maniskill_demo", "maniskill_benchmark")
+EXECUTORS = ("local", "ray")
 _NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
 
 
@@ -92,23 +94,57 @@ def _same_build(b: Any, manifest: Path) -> bool:
     return all(params.get(k) == b[k] for k in keys)
 
 
-def score_configured(cfg: Any, keys: list, open_episode: Any, scorer: Any, cache: Any) -> dict:
-    """``ars.scoring.batch.score_episodes`` with the batch settings of ``cfg.curation`` (retries,
-    concurrency, runs, leases) and ``cfg.progress_bars``; the curate stage and the benchmarks share it."""
-    from ars.scoring.batch import score_episodes
+def batch_settings(cfg: Any, concurrency: int | None = None) -> Any:
+    """The ``BatchSettings`` of ``cfg.curation`` (and ``cfg.progress_bars``)."""
+    from ars.scoring.batch import BatchSettings
 
     c = cfg.curation
-    return score_episodes(
-        keys,
-        open_episode,
-        scorer,
-        cache,
-        c.retry_failed,
-        cfg.progress_bars,
-        concurrency=c.concurrency,
+    return BatchSettings(
+        retry_failed=c.retry_failed,
+        concurrency=concurrency or c.concurrency,
         max_runs=c.max_runs,
+        max_infra_runs=c.max_infra_runs,
         lease_ttl_s=c.lease_ttl_s,
+        progress=cfg.progress_bars,
     )
+
+
+def score_configured(cfg: Any, keys: list, open_episode: Any, scorer: Any, cache: Any) -> dict:
+    """Score ``keys`` as ``cfg.curation`` says: the quick endpoint check first (when anything is left to
+    score and ``curation.endpoint_check=quick``), then ``ars.scoring.batch`` in this process or, with
+    ``curation.executor=ray``, on Ray actors (``ars.scoring.ray_executor``). The curate stage and the
+    benchmarks share it. Raises ``EndpointCheckFailed`` / ``ScoringStopped`` (``ars.scoring.errors``)."""
+    from ars.scoring.batch import ascore_episodes, is_final
+
+    settings = batch_settings(cfg)
+    trajs = {k: open_episode(k) for k in keys}
+    left = [k for k in keys if (c := cache.get(trajs[k])) is None or not is_final(c, settings)]
+    if left and cfg.curation.endpoint_check == "quick":
+        check_endpoints(scorer)
+    if cfg.curation.executor == "ray" and left:
+        from ars.scoring.ray_executor import score_on_ray
+
+        return score_on_ray(cfg, keys, trajs, scorer, cache)
+    import asyncio
+
+    return asyncio.run(ascore_episodes(keys, trajs, scorer, cache, settings))
+
+
+def check_endpoints(scorer: Any) -> None:
+    """The quick check (``ars.vlm.preflight.quick_checks``) of every endpoint of ``scorer`` (none for
+    scorers without ``endpoints``), at once; raises ``EndpointCheckFailed`` naming each failure and fix."""
+    import asyncio
+
+    from ars.scoring.errors import EndpointCheckFailed
+    from ars.vlm.preflight import quick_checks
+
+    endpoints = getattr(scorer, "endpoints", None)
+    if endpoints is None:
+        return
+    checks = asyncio.run(quick_checks(endpoints.configs))
+    problems = [f"{c.detail}" + (f" -> {c.fix}" if c.fix else "") for c in checks if c.status == "FAIL"]
+    if problems:
+        raise EndpointCheckFailed(problems)
 
 
 def validate(cfg: Any) -> None:
@@ -145,9 +181,15 @@ def validate(cfg: Any) -> None:
         rule_config(cfg)
     except RuleError as e:
         raise ConfigError(f"curation: {e}") from None
-    for key in ("concurrency", "max_runs"):
+    for key in ("concurrency", "max_runs", "max_infra_runs"):
         if c[key] < 1:
             raise ConfigError(f"curation.{key} must be >= 1, got {c[key]}")
+    if not 0.0 <= c.min_completion <= 1.0:
+        raise ConfigError(f"curation.min_completion must be in [0, 1], got {c.min_completion}")
+    check_choice("curation.endpoint_check", c.endpoint_check, ("quick", "none"))
+    check_choice("curation.executor", c.executor, EXECUTORS)
+    if c.executor == "ray":
+        validate_ray(cfg.ray, "scoring")
     if c.lease_ttl_s <= 0:
         raise ConfigError(f"curation.lease_ttl_s must be > 0, got {c.lease_ttl_s}")
     if c.plot_episodes < 0:

@@ -43,6 +43,13 @@ class ScoreCache:
         score.episode_index = traj.key.index  # global indices depend on the config's dataset order
         return score
 
+    def stamp(self, traj: Trajectory) -> int | None:
+        """When the episode's entry was last written (ns), or None: tells whether another worker wrote it."""
+        try:
+            return self.path(traj).stat().st_mtime_ns
+        except FileNotFoundError:
+            return None
+
     def put(self, traj: Trajectory, score: EpisodeScore) -> None:
         if not (self.dir / "provenance.json").is_file():
             atomic.write_json(self.dir / "provenance.json", self.provenance)

@@ -115,6 +115,8 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
             )
         )
 
+    atomic.write_text(out / "scores.jsonl", "".join(json.dumps(r, default=str) + "\n" for r in score_log))
+    require_completion(scores, to_score, c.min_completion)
     sel = select(
         curves, rule, demo_episodes=unscored_demos, failed_episodes=failed, unscored_rollouts=unscored_roll
     )
@@ -127,7 +129,6 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     if rows:
         prog = pd.concat(rows, ignore_index=True)
         atomic.write_parquet(out / "progress.parquet", prog, {"points_scale": str(scale)} if scale else None)
-    atomic.write_text(out / "scores.jsonl", "".join(json.dumps(r, default=str) + "\n" for r in score_log))
     atomic.write_parquet(out / "selection.parquet", table)
 
     outcomes = [trajs[k].outcome for k in keys if trajs[k].source == "rollout"]
@@ -162,6 +163,26 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     for w in summary["warnings"]:
         log.warning(w)
     return {**summary, "markdown": _markdown(summary, out)}
+
+
+def require_completion(scores: dict, to_score: list, minimum: float) -> None:
+    """Raise ``CurationIncomplete`` (counts, top 3 failure reasons) when fewer than ``minimum`` of the
+    episodes to score were scored."""
+    from collections import Counter
+
+    from ars.scoring.errors import CurationIncomplete
+
+    if not to_score:
+        return
+    ok = sum(1 for k in to_score if k in scores and scores[k].status == "ok")
+    if ok >= minimum * len(to_score):
+        return
+    why = Counter(
+        (scores[k].error or "no reason recorded")[:160] if k in scores else "not scored"
+        for k in to_score
+        if k not in scores or scores[k].status != "ok"
+    )
+    raise CurationIncomplete(ok, len(to_score), minimum, why.most_common(3))
 
 
 def progress_diagnostics(curves: list, horizon: int) -> dict[str, Any]:

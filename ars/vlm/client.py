@@ -1,9 +1,11 @@
 """Async client for one OpenAI-compatible VLM endpoint (vLLM, SGLang, ...): chat with tools and images.
 
 Adds, on top of ``openai.AsyncOpenAI``: a cap on requests in flight (``concurrency``), retries with
-exponential backoff and jitter on transport errors and 5xx, the server's Retry-After on 429, immediate
-clear failure on other 4xx, per-agent usage, the per-run token budget, vLLM options (thinking switch,
-``extra_body``) and token log-probs (``top_logprobs``, for scorers that read answer-token probabilities).
+exponential backoff and jitter on transport errors and 5xx, the server's Retry-After on 429 and 503
+(capped at ``max_retry_after_s``), immediate clear failure on other 4xx, a circuit breaker shared by the
+run (``health``: an endpoint whose requests keep failing every retry is taken out of rotation),
+per-agent usage, the per-run token budget, vLLM options (thinking switch, ``extra_body``) and token
+log-probs (``top_logprobs``, for scorers that read answer-token probabilities).
 The API key is read from the environment variable named by ``api_key_env`` and never logged; when that
 variable is unset the placeholder ``EMPTY`` is sent (vLLM accepts any key unless it was started with
 ``--api-key``).
@@ -24,7 +26,8 @@ from typing import Any, TypeVar
 import openai
 
 from ars.vlm.config import VLMConfig
-from ars.vlm.errors import VLMRequestError, VLMResponseError, VLMUnavailable
+from ars.vlm.errors import EndpointOutOfRotation, VLMRequestError, VLMResponseError, VLMUnavailable
+from ars.vlm.health import EndpointHealth
 from ars.vlm.messages import Image, image_part, tool_result_messages
 from ars.vlm.reply import (
     THINK_CLOSE,
@@ -54,9 +57,15 @@ class VLMClient:
     """
 
     def __init__(
-        self, cfg: VLMConfig, *, sleep: Sleep | None = None, rng: random.Random | None = None
+        self,
+        cfg: VLMConfig,
+        *,
+        sleep: Sleep | None = None,
+        rng: random.Random | None = None,
+        health: EndpointHealth | None = None,
     ) -> None:
         self.cfg = cfg
+        self.health = health if health is not None else EndpointHealth(cfg.breaker_failures)
         key = os.environ.get(cfg.api_key_env)
         if not key:
             log.debug(
@@ -211,7 +220,21 @@ class VLMClient:
         return base * (1.0 - _JITTER * self._rng.random())
 
     async def _with_retries(self, call: Callable[[], Awaitable[T]], what: str) -> tuple[T, int]:
-        """(result, attempts) of ``call`` under the concurrency cap, retried as the module doc says."""
+        """(result, attempts) of ``call`` under the concurrency cap, retried as the module doc says. The
+        outcome is reported to ``health``: a success closes the endpoint's breaker, a request that failed
+        every retry counts towards opening it; an endpoint already out of rotation fails at once."""
+        base = self.cfg.base_url
+        if self.health.is_open(base):
+            raise EndpointOutOfRotation(base, self.health.reason(base))
+        try:
+            result = await self._attempts(call, what)
+        except VLMUnavailable as e:
+            self.health.record(base, ok=False, reason=e.last_error)
+            raise
+        self.health.record(base, ok=True)
+        return result
+
+    async def _attempts(self, call: Callable[[], Awaitable[T]], what: str) -> tuple[T, int]:
         url = f"{self.cfg.base_url} ({what})"
         attempts = self.cfg.max_retries + 1
         last = "no attempt made"
@@ -227,6 +250,8 @@ class VLMClient:
                 if e.status_code < 500:
                     raise VLMRequestError(e.status_code, server_message(e), url, self.cfg.model) from None
                 last = f"HTTP {e.status_code}: {server_message(e)}"
+                if e.status_code == 503:  # overloaded or starting: the server may say when to come back
+                    delay = retry_after_s(e)
             except openai.APITimeoutError:
                 last = f"no answer within timeout_s={self.cfg.timeout_s} s"
             except openai.APIConnectionError as e:
@@ -234,8 +259,19 @@ class VLMClient:
                 last = f"connection failed: {type(cause).__name__}: {cause}"
             except json.JSONDecodeError as e:
                 raise VLMResponseError(f"{url} answered 2xx with a body that is not JSON: {e}") from None
+            if self.health.is_open(self.cfg.base_url):  # other requests tripped the breaker meanwhile
+                break
             if attempt + 1 < attempts:
-                delay = self._backoff(attempt) if delay is None else delay
+                if delay is None:
+                    delay = self._backoff(attempt)
+                elif delay > self.cfg.max_retry_after_s:
+                    log.warning(
+                        "VLM %s: the server asked to retry after %.0f s; capped at vlm.max_retry_after_s=%g",
+                        what,
+                        delay,
+                        self.cfg.max_retry_after_s,
+                    )
+                    delay = self.cfg.max_retry_after_s
                 log.warning(
                     "VLM %s attempt %d/%d failed (%s); retrying in %.2f s",
                     what,
@@ -245,7 +281,7 @@ class VLMClient:
                     delay,
                 )
                 await self._sleep(delay)
-        raise VLMUnavailable(attempts, last, url)
+        raise VLMUnavailable(attempt + 1, last, url)
 
     def _parse(self, resp: Any, estimate: int, attempts: int, latency_s: float) -> Reply:
         choices = getattr(resp, "choices", None)

@@ -32,7 +32,9 @@ class VLMConfig:
     timeout_s: float = 600.0  # per HTTP attempt
     max_retries: int = 4  # extra attempts after transport errors, 5xx and 429
     backoff_s: float = 1.0  # first retry delay; doubles per attempt (with up to 25% jitter)
-    max_backoff_s: float = 30.0  # cap on one backoff delay (a 429's Retry-After is honoured as given)
+    max_backoff_s: float = 30.0  # cap on one backoff delay (a server's Retry-After has its own cap)
+    max_retry_after_s: float = 120.0  # cap on a 429/503 Retry-After the client honours
+    breaker_failures: int = 5  # requests failing every retry in a row before the run drops the endpoint
     temperature: float | None = None  # None: the server's default
     top_p: float | None = None
     max_tokens: int | None = None  # completion tokens per query (reasoning included); None: server's
@@ -70,6 +72,8 @@ class VLMConfig:
         _check_int(self, "max_retries", lo=0)
         _check_num(self, "backoff_s", lo=0.0)
         _check_num(self, "max_backoff_s", lo=0.0)
+        _check_num(self, "max_retry_after_s", lo=0.0)
+        _check_int(self, "breaker_failures", lo=0)
         if self.max_backoff_s < self.backoff_s:
             raise VLMConfigError(f"max_backoff_s={self.max_backoff_s} must be >= backoff_s={self.backoff_s}")
         _check_num(self, "temperature", lo=0.0, hi=2.0, optional=True)

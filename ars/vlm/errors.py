@@ -58,6 +58,18 @@ class VLMUnavailable(VLMError):
         )
 
 
+class EndpointOutOfRotation(VLMUnavailable):
+    """The run's circuit breaker took this endpoint out of rotation; no request was sent."""
+
+    def __init__(self, url: str, why: str) -> None:
+        self.attempts, self.last_error, self.url = 0, why, url
+        VLMError.__init__(
+            self,
+            f"VLM endpoint {url} is out of rotation for this run ({why}); fix the server and rerun "
+            "(finished episodes are kept; vlm.breaker_failures sets the patience, 0 disables)",
+        )
+
+
 class VLMResponseError(VLMError):
     """The server answered 2xx but the body is not a usable chat completion."""
 

@@ -8,6 +8,7 @@ change that fixes a failure.
 
 from __future__ import annotations
 
+import asyncio
 import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -48,6 +49,46 @@ class Check:
     status: str
     detail: str
     fix: str | None = None
+
+
+QUICK_PROMPT = "Reply with the single word: ok"  # the quick check's one tiny completion
+QUICK_LIST_TIMEOUT_S = 10.0
+QUICK_CHAT_TIMEOUT_S = 20.0
+
+
+async def quick_checks(configs: Sequence[VLMConfig]) -> list[Check]:
+    """The check a batch makes before it starts, for every endpoint at once (well under 30 s): the model is
+    listed by ``GET /models`` and one tiny completion comes back. One Check per endpoint."""
+    return list(await asyncio.gather(*(_quick(c) for c in configs)))
+
+
+async def _quick(cfg: VLMConfig) -> Check:
+    name = f"endpoint {cfg.base_url}"
+    listing = dataclasses.replace(cfg, max_retries=0, timeout_s=min(cfg.timeout_s, QUICK_LIST_TIMEOUT_S))
+    async with VLMClient(listing) as client:
+        reach = await _check_models(client, listing)
+    if reach.status == "FAIL":
+        return Check(name, "FAIL", reach.detail, reach.fix)
+    chat = dataclasses.replace(
+        cfg, max_retries=0, timeout_s=min(cfg.timeout_s, QUICK_CHAT_TIMEOUT_S), token_budget=None
+    )
+    messages = [{"role": "user", "content": QUICK_PROMPT}]
+    try:
+        async with VLMClient(chat) as client:
+            await client.chat(messages, None, AGENT, max_tokens=8)
+    except VLMRequestError as e:
+        fix = hint_for(e.status, e.server_message) or "python -m ars.preflight shows what the server accepts"
+        return Check(
+            name,
+            "FAIL",
+            f"{cfg.base_url} refused a tiny completion: HTTP {e.status}: {e.server_message[:200]}",
+            fix,
+        )
+    except VLMError as e:
+        return Check(
+            name, "FAIL", f"{cfg.base_url}: a tiny completion failed: {one_line(e)[:300]}", _REACH_FIX
+        )
+    return Check(name, "PASS", f"{cfg.base_url} serves {cfg.model!r} and answers")
 
 
 async def run_checks(cfg: VLMConfig) -> list[Check]:

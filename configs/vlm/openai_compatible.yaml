@@ -10,6 +10,8 @@ timeout_s: 600
 max_retries: 4
 backoff_s: 2.0
 max_backoff_s: 60.0
+max_retry_after_s: 120.0           # cap on a 429/503 Retry-After the client honours
+breaker_failures: 5                # requests failing every retry in a row before the run drops this endpoint (0: never)
 temperature: null                  # null = the server's default
 top_p: null
 max_tokens: 8192

@@ -8,6 +8,8 @@ timeout_s: 600                     # per attempt; long thinking turns with many 
 max_retries: 4
 backoff_s: 2.0
 max_backoff_s: 60.0
+max_retry_after_s: 120.0           # cap on a 429/503 Retry-After the client honours
+breaker_failures: 5                # requests failing every retry in a row before the run drops this endpoint (0: never)
 temperature: 1.0                   # Qwen thinking-mode sampling (model card recommendation, check yours)
 top_p: 0.95
 max_tokens: 16384                  # completion budget per query, reasoning included

@@ -178,7 +178,7 @@ def test_unreachable_endpoint_is_an_infrastructure_failure_that_reruns_retry(tmp
     against curation.max_runs, so the next batch run retries the episode."""
     import socket
 
-    from ars.scoring.batch import _runs, _score_one
+    from ars.scoring.batch import BatchSettings, _score_one, runs_of
     from ars.scoring.score_cache import ScoreCache
 
     with socket.socket() as sock:
@@ -190,9 +190,10 @@ def test_unreachable_endpoint_is_an_infrastructure_failure_that_reruns_retry(tmp
     cache = ScoreCache(tmp_path, scorer.provenance())
     import asyncio
 
-    score = asyncio.run(_score_one(scorer, traj, cache, None))
+    score = asyncio.run(_score_one(scorer, traj, cache, None, BatchSettings()))
     assert score.status == "failed" and "VLMUnavailable" in score.error
-    assert score.extra["infrastructure"] and score.extra["attempts"] == 3 and _runs(score) == 0
+    assert score.extra["infrastructure"] and score.extra["attempts"] == 3
+    assert runs_of(score) == (0, 1)  # no run used up; one run failed on the endpoint
 
 
 def test_usage_sums_over_attempts():

@@ -9,6 +9,7 @@ from factories import curate_on_fixture
 from loopback_server import ScriptedOpenAIServer, completion, image_count
 
 from ars.scoring import stage_curate
+from ars.vlm.preflight import QUICK_PROMPT
 
 LENGTHS = {2: 30, 3: 26, 4: 4}  # global episode index -> frames, the fixture's rollouts
 
@@ -21,6 +22,13 @@ def _progress(tmp_path):
     return pd.read_parquet(tmp_path / "run" / "curate" / "progress.parquet")
 
 
+def scoring_bodies(server):
+    """The chat requests after the batch's quick endpoint check (which is asserted to come first)."""
+    first = server.chat_bodies[0]["messages"]
+    assert first == [{"role": "user", "content": QUICK_PROMPT}]
+    return server.chat_bodies[1:]
+
+
 def by_label(body):
     n = image_count(body)
     return completion("\n".join(f"Frame {k}: {round(100 * (k - 1) / (n - 1))}%" for k in range(2, n + 1)))
@@ -29,9 +37,10 @@ def by_label(body):
 def test_curate_with_gvl(tiny_data, tmp_path):
     with ScriptedOpenAIServer(default=by_label) as server:
         cfg, result = curate_on_fixture(tiny_data, tmp_path, ["curation=gvl", *_endpoint(server.url)])
-        assert len(server.chat_bodies) == 3 and sorted(map(image_count, server.chat_bodies)) == [4, 26, 30]
-        again = stage_curate.run(cfg, tmp_path / "run")  # cached: no new requests
-        assert len(server.chat_bodies) == 3 and again["retained_ratio"] == result["retained_ratio"]
+        bodies = scoring_bodies(server)
+        assert len(bodies) == 3 and sorted(map(image_count, bodies)) == [4, 26, 30]
+        again = stage_curate.run(cfg, tmp_path / "run")  # cached: no new requests, no endpoint check
+        assert len(server.chat_bodies) == 4 and again["retained_ratio"] == result["retained_ratio"]
     assert result["n_failed_episodes"] == 0 and result["scorer"]["scorer"] == "gvl"
     prog = _progress(tmp_path)
     for ep, n in LENGTHS.items():
@@ -48,7 +57,7 @@ def test_curate_with_topreward(tiny_data, tmp_path):
 
     with ScriptedOpenAIServer(default=rising) as server:
         _, result = curate_on_fixture(tiny_data, tmp_path, ["curation=topreward", *_endpoint(server.url)])
-        assert len(server.chat_bodies) == sum(LENGTHS.values())  # one query per prefix
+        assert len(scoring_bodies(server)) == sum(LENGTHS.values())  # one query per prefix
     assert result["n_failed_episodes"] == 0
     prog = _progress(tmp_path)
     np.testing.assert_allclose(prog.progress, (prog.frame_index + 1) / 30)

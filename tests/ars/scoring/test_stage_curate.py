@@ -14,7 +14,8 @@ from ars.scorers import SCORERS
 
 def test_failed_rollouts_are_left_out_and_counted(tiny_data, tmp_path, monkeypatch):
     monkeypatch.setitem(SCORERS, "scripted_test_double", lambda **kw: ScriptedScorer(fail={3}))
-    _, result = curate_on_fixture(tiny_data, tmp_path, ["curation.scorer.name=scripted_test_double"])
+    overrides = ["curation.scorer.name=scripted_test_double", "curation.min_completion=0.5"]
+    _, result = curate_on_fixture(tiny_data, tmp_path, overrides)
     assert result["failed_episodes"] == [3] and result["n_failed_episodes"] == 1
     sel = pd.read_parquet(tmp_path / "run" / "curate" / "selection.parquet")
     assert 3 not in set(sel.episode_index)
@@ -22,6 +23,18 @@ def test_failed_rollouts_are_left_out_and_counted(tiny_data, tmp_path, monkeypat
     lines = [json.loads(x) for x in (tmp_path / "run" / "curate" / "scores.jsonl").read_text().splitlines()]
     assert [x["status"] for x in lines] == ["ok", "failed", "ok"]
     assert "Rollouts whose scorer failed (left out): 1" in result["markdown"]
+
+
+def test_a_curation_below_min_completion_stops_with_the_counts_and_reasons(tiny_data, tmp_path, monkeypatch):
+    import pytest
+
+    from ars.scoring.errors import CurationIncomplete
+
+    monkeypatch.setitem(SCORERS, "scripted_test_double", lambda **kw: ScriptedScorer(fail={3}))
+    with pytest.raises(CurationIncomplete, match=r"only 2 of 3 episodes.*1x RuntimeError: endpoint timed out"):
+        curate_on_fixture(tiny_data, tmp_path, ["curation.scorer.name=scripted_test_double"])
+    assert not (tmp_path / "run" / "curate" / "selection.parquet").exists()  # nothing to train on
+    assert (tmp_path / "run" / "curate" / "scores.jsonl").is_file()  # what failed, to look at
 
 
 def test_progress_diagnostics_of_the_scored_rollouts():

@@ -1,0 +1,60 @@
+"""Joining or starting Ray for ``executor=ray`` (scoring and evaluation share it), from the ``ray`` group.
+
+``ray.address`` null starts a local Ray on this machine (``ray.local_cpus`` CPUs), stopped when the
+process ends; ``auto`` or ``ray://HEAD:10001`` joins a running cluster (``ray start --head`` on one
+machine, ``ray start --address=HEAD:6379`` on the others, or the same inside a Slurm allocation). Ray is
+an optional dependency (``pip install -e ".[ray]"``; ``make setup`` installs it); it is imported only here
+and by the executors, lazily, so ``executor=local`` runs never need it.
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import Any
+
+from ars.common.config import ConfigError
+
+log = logging.getLogger(__name__)
+INSTALL = 'pip install -e ".[ray]" (Ray core 2.61; not ray[default], which breaks lerobot\'s packaging pin)'
+
+
+def validate_ray(ray_cfg: Any, use: str) -> None:
+    """Check the ``ray`` group for ``use`` (``scoring`` | ``eval``) and that Ray is installed; raises
+    ConfigError naming the key."""
+    actors = ray_cfg[use]
+    if actors.actors < 1:
+        raise ConfigError(f"ray.{use}.actors must be >= 1, got {actors.actors}")
+    if actors.num_cpus < 0 or actors.num_gpus < 0:
+        raise ConfigError(
+            f"ray.{use}.num_cpus and num_gpus must be >= 0, got {actors.num_cpus}, {actors.num_gpus}"
+        )
+    if ray_cfg.max_restarts < 0:
+        raise ConfigError(f"ray.max_restarts must be >= 0, got {ray_cfg.max_restarts}")
+    if ray_cfg.local_cpus is not None and ray_cfg.local_cpus < 1:
+        raise ConfigError(f"ray.local_cpus must be >= 1 or null, got {ray_cfg.local_cpus}")
+    try:
+        import ray  # noqa: F401
+    except ImportError:
+        raise ConfigError(f"executor=ray needs Ray, which is not installed: {INSTALL}") from None
+
+
+def connect(ray_cfg: Any) -> Any:
+    """The ``ray`` module, initialised: joined to ``ray.address`` or a new local Ray (idempotent)."""
+    import ray
+
+    if ray.is_initialized():
+        return ray
+    kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": True}
+    if ray_cfg.address:
+        kwargs["address"] = ray_cfg.address
+    elif ray_cfg.local_cpus is not None:
+        kwargs["num_cpus"] = int(ray_cfg.local_cpus)
+    try:
+        ray.init(**kwargs)
+    except ConnectionError as e:
+        raise ConfigError(
+            f"cannot join the Ray cluster at ray.address={ray_cfg.address!r}: {e}. Start it (`ray start "
+            "--head` on the head node) or use ray.address=null for a local Ray"
+        ) from None
+    log.info("Ray: %s", ray.cluster_resources())
+    return ray
