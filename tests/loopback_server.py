@@ -19,6 +19,8 @@ answers that depend on the request). An exhausted script answers 400 "loopback s
 from __future__ import annotations
 
 import json
+import socket
+import struct
 import threading
 import time
 from collections import deque
@@ -30,12 +32,14 @@ from typing import Any
 
 @dataclass
 class Scripted:
-    """One canned HTTP response. ``delay_s``: seconds to wait before answering."""
+    """One canned HTTP response. ``delay_s``: seconds to wait before answering; ``reset``: close the
+    connection with a TCP reset instead of answering (a crashed or restarted server)."""
 
     status: int = 200
     body: dict[str, Any] | str = field(default_factory=dict)
     headers: dict[str, str] = field(default_factory=dict)
     delay_s: float = 0.0
+    reset: bool = False
 
 
 Entry = Scripted | Callable[[dict[str, Any]], Scripted]
@@ -240,6 +244,13 @@ class _Server(ThreadingHTTPServer):
     request_queue_size = 256  # the stdlib's 5 drops connections when many clients connect at once
     daemon_threads = True
 
+    def handle_error(self, request: Any, client_address: Any) -> None:
+        import sys
+
+        if isinstance(sys.exc_info()[1], OSError):  # a client that hung up, or a reset we injected
+            return
+        super().handle_error(request, client_address)
+
 
 def _make_handler(server: ScriptedOpenAIServer) -> type[BaseHTTPRequestHandler]:
     class Handler(BaseHTTPRequestHandler):
@@ -254,6 +265,11 @@ def _make_handler(server: ScriptedOpenAIServer) -> type[BaseHTTPRequestHandler]:
                 server.requests.append(Recorded(self.command, self.path, headers, body))
 
         def _send(self, resp: Scripted) -> None:
+            if resp.reset:  # SO_LINGER 0: close() sends RST, the client sees "connection reset by peer"
+                self.connection.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
+                self.close_connection = True
+                self.connection.close()
+                return
             payload = resp.body if isinstance(resp.body, str) else json.dumps(resp.body)
             data = payload.encode()
             self.send_response(resp.status)
