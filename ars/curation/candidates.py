@@ -6,7 +6,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pandas as pd
 
 from ars.data.curve import Curve
 
@@ -45,7 +44,6 @@ def candidates(curve: Curve, horizon: int, include_tail: bool = False) -> Candid
     return Candidates(frames, p, delta, pp, curve.points[ends] - pp)
 
 
-def zero_kept(roll: pd.DataFrame) -> np.ndarray:
-    """I_t of the zero rule over a candidate table: Δ_t > 0 (column ``_d``, in points when the rollouts
-    have them)."""
-    return roll["_d"].to_numpy() > 0
+def zero_kept(d: np.ndarray) -> np.ndarray:
+    """I_t of the zero rule (bool (N,)): Δ_t > 0, for Δ_t (N,) in points when the rollouts have them."""
+    return d > 0

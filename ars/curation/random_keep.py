@@ -5,7 +5,6 @@ curation rule: it never looks at progress beyond counting what the zero rule wou
 from __future__ import annotations
 
 import numpy as np
-import pandas as pd
 
 from ars.curation.candidates import zero_kept
 from ars.curation.rule_config import RuleConfig
@@ -16,16 +15,17 @@ from ars.curation.stage_bins import keep_count
 RANDOM_KEEP_STREAM = 0x5E1EC7ED
 
 
-def random_kept(roll: pd.DataFrame, rule: RuleConfig) -> tuple[np.ndarray, dict]:
-    """A uniform subset of k candidates, without replacement; ``roll`` is in (episode, frame) order.
+def random_kept(d: np.ndarray, rule: RuleConfig) -> tuple[np.ndarray, dict]:
+    """A uniform subset of k candidates, without replacement, as a mask (N,) over the candidates' Δ_t
+    ``d`` (N,), which are in (episode, frame) order (in points when the rollouts have them).
 
     k is the zero rule's kept count on the same candidates (ratio "zero"), else round(ratio·n) as
     :func:`keep_count` rounds. The subset is the first k of a permutation seeded by (random_seed, stream):
     a pure function of the seed and the candidates, and for one seed a larger ratio keeps a superset.
     """
-    n = len(roll)
+    n = d.size
     if rule.random_ratio == "zero":
-        k = int(zero_kept(roll).sum())
+        k = int(zero_kept(d).sum())
         ratio = k / n
     else:
         ratio = float(rule.random_ratio)

@@ -14,7 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ars.curation.candidates import candidates, chunk_starts, zero_kept
+from ars.curation.candidates import zero_kept
+from ars.curation.chunk_pool import ChunkPool, demo_pool, rollout_pool
 from ars.curation.random_keep import random_kept, random_report
 from ars.curation.rule_config import RuleConfig, RuleError
 from ars.curation.stage_bins import stage_kept
@@ -50,8 +51,9 @@ def select(
             ``none``); only rules ``none`` and ``success_only`` can judge them.
 
     Returns:
-        Selection with one row per candidate chunk and a summary holding ``retained_ratio``
-        (micro-averaged over rollout candidates; None when there are none) and ``rule``.
+        Selection with one row per candidate chunk (rollouts in (episode_index, frame_index) order, then
+        demos in input order) and a summary holding ``retained_ratio`` (micro-averaged over rollout
+        candidates; None when there are none) and ``rule``.
     """
     rollouts = [c for c in curves if c.source == "rollout"]
     demos = [c for c in curves if c.source == "demo"]
@@ -60,149 +62,94 @@ def select(
     if use_points and len(scales) != 1:
         raise RuleError(f"rollout curves mix point scales {sorted(scales)}; one scorer per selection")
     scale = scales.pop() if use_points else None
-
-    parts: list[pd.DataFrame] = []
-    for c in rollouts:
-        cand = candidates(c, rule.horizon, rule.include_tail)
-        d = cand.delta_points if use_points else cand.delta
-        parts.append(
-            pd.DataFrame(
-                {
-                    "episode_index": np.full(cand.frames.size, c.episode_index, dtype=np.int64),
-                    "frame_index": cand.frames,
-                    "progress": cand.p,
-                    # In points mode Δ is written as Δ_points / scale so its sign always matches `kept`.
-                    "delta": d / scale if use_points else d,
-                    "kept": False,
-                    "source": "rollout",
-                    "_d": d,
-                    "_pp": cand.p_points if use_points else np.zeros(cand.frames.size, np.int64),
-                    "_outcome": c.outcome,
-                }
-            )
-        )
     if unscored_rollouts and rule.name not in ("none", "success_only"):
         raise RuleError(
             f"rule={rule.name} needs progress; the scorer 'none' only works with rules none, success_only"
         )
-    for ep, last, outcome in unscored_rollouts or []:
-        frames = chunk_starts(last, rule.horizon, rule.include_tail)
-        nan = np.full(frames.size, np.nan)
-        parts.append(
-            pd.DataFrame(
-                {
-                    "episode_index": np.full(frames.size, ep, dtype=np.int64),
-                    "frame_index": frames,
-                    "progress": nan,
-                    "delta": nan,
-                    "kept": False,
-                    "source": "rollout",
-                    "_d": nan,
-                    "_pp": np.zeros(frames.size, np.int64),
-                    "_outcome": outcome,
-                }
-            )
-        )
-    roll = pd.concat(parts, ignore_index=True) if parts else _empty(extra=True)
+    roll = rollout_pool(rollouts, unscored_rollouts or [], rule.horizon, rule.include_tail, scale)
+    kept = np.zeros(len(roll), dtype=bool)
     bins_report = None
     report_random = random_report(rule, None)
     if len(roll):
-        roll = roll.sort_values(["episode_index", "frame_index"], kind="stable").reset_index(drop=True)
         if rule.name == "none":
-            roll["kept"] = True
+            kept[:] = True
         elif rule.name == "zero":
-            roll["kept"] = zero_kept(roll)
+            kept = zero_kept(roll.d)
         elif rule.name == "random_keep":
-            kept, report_random = random_kept(roll, rule)
-            roll["kept"] = kept
+            kept, report_random = random_kept(roll.d, rule)
         elif rule.name == "success_only":
-            missing = sorted(set(roll.loc[roll["_outcome"].isna(), "episode_index"]))
-            if missing:
-                raise RuleError(
-                    f"rule=success_only needs an outcome label for every rollout; episodes without one: "
-                    f"{missing[:10]} (set dataset.outcome to a per-frame feature or a per-episode table)"
-                )
-            roll["kept"] = roll["_outcome"].astype(bool).to_numpy()
+            kept = _success_kept(roll)
         else:
-            kept, bins_report = stage_kept(roll, rule, scale if use_points else None)
-            roll["kept"] = kept
-
-    demo_parts = [_demo_rows(c.episode_index, c, rule) for c in demos]
-    demo_parts += [_demo_rows(ep, None, rule, last) for ep, last in (demo_episodes or [])]
-    table = (
-        pd.concat([roll[SELECTION_COLUMNS]] + [p for p in demo_parts if len(p)], ignore_index=True)
-        if (len(roll) or demo_parts)
-        else _empty()
-    )
-    table = table.astype({"episode_index": "int64", "frame_index": "int64", "kept": "bool"})
+            kept, bins_report = stage_kept(roll, rule, scale)
+    demo = demo_pool(demos, demo_episodes or [], rule.horizon, rule.include_tail)
     summary = _summary(
         roll,
-        table,
+        kept,
+        demo,
         rule,
         bins_report,
         failed_episodes or [],
-        use_points,
         scale,
         bool(unscored_rollouts),
         report_random,
     )
-    return Selection(table=table[SELECTION_COLUMNS], summary=summary)
+    return Selection(table=_table(roll, kept, demo), summary=summary)
 
 
-def _demo_rows(episode: int, curve: Curve | None, rule: RuleConfig, last: int | None = None) -> pd.DataFrame:
-    if curve is not None:
-        cand = candidates(curve, rule.horizon, rule.include_tail)
-        frames, p, delta = cand.frames, cand.p, cand.delta
-    else:
-        assert last is not None
-        frames = chunk_starts(last, rule.horizon, rule.include_tail)
-        p = delta = np.full(frames.size, np.nan)
-    return pd.DataFrame(
-        {
-            "episode_index": np.full(frames.size, episode, dtype=np.int64),
-            "frame_index": frames,
-            "progress": p,
-            "delta": delta,
-            "kept": True,
-            "source": "demo",
-        }
-    )
+def _success_kept(roll: ChunkPool) -> np.ndarray:
+    """I_t of success_only: the outcome of each chunk's episode; every episode with chunks needs one."""
+    known = np.array([not pd.isna(o) for o in roll.outcomes], dtype=bool)
+    missing = sorted(set(roll.episode[~known[roll.segment]].tolist()))
+    if missing:
+        raise RuleError(
+            f"rule=success_only needs an outcome label for every rollout; episodes without one: "
+            f"{missing[:10]} (set dataset.outcome to a per-frame feature or a per-episode table)"
+        )
+    success = np.array([bool(o) for o in roll.outcomes], dtype=bool)
+    return success[roll.segment]
 
 
-def _empty(extra: bool = False) -> pd.DataFrame:
-    cols = {
-        "episode_index": pd.Series(dtype="int64"),
-        "frame_index": pd.Series(dtype="int64"),
-        "progress": pd.Series(dtype="float64"),
-        "delta": pd.Series(dtype="float64"),
-        "kept": pd.Series(dtype="bool"),
-        "source": pd.Series(dtype="object"),
+def _table(roll: ChunkPool, kept: np.ndarray, demo: ChunkPool) -> pd.DataFrame:
+    """The selection table (SELECTION_COLUMNS), built once: rollout rows, then demo rows (all kept)."""
+    n = len(roll)
+    source = np.empty(n + len(demo), dtype=object)
+    source[:n] = "rollout"
+    source[n:] = "demo"
+    columns = {
+        "episode_index": np.concatenate([roll.episode, demo.episode]),
+        "frame_index": np.concatenate([roll.frame, demo.frame]),
+        "progress": np.concatenate([roll.progress, demo.progress]),
+        "delta": np.concatenate([roll.delta, demo.delta]),
+        "kept": np.concatenate([kept, np.ones(len(demo), dtype=bool)]),
+        "source": source,
     }
-    if extra:
-        cols |= {"_d": pd.Series(dtype="float64"), "_pp": pd.Series(dtype="int64"), "_outcome": pd.Series()}
-    return pd.DataFrame(cols)
+    return pd.DataFrame(columns, copy=False)
+
+
+def _distinct_sorted(values: np.ndarray) -> int:
+    """Number of distinct values of an array (N,) in which equal values are adjacent (sorted)."""
+    return int(values.size and 1 + np.count_nonzero(values[1:] != values[:-1]))
 
 
 def _summary(
-    roll: pd.DataFrame,
-    table: pd.DataFrame,
+    roll: ChunkPool,
+    kept: np.ndarray,
+    demo: ChunkPool,
     rule: RuleConfig,
     bins_report: list[dict] | None,
     failed: list[int],
-    use_points: bool,
     scale: int | None,
     unscored: bool,
     random_info: dict,
 ) -> dict:
     n = len(roll)
-    kept = int(roll["kept"].sum()) if n else 0
+    n_kept = int(kept.sum()) if n else 0
     warnings = []
     if n == 0:
         warnings.append(
             "no rollout candidates: every rollout is shorter than the horizon, failed to score, or absent; "
             "retained_ratio is null"
         )
-    demo_rows = table[table["source"] == "demo"]
     return {
         "rule": rule.name,
         "horizon": rule.horizon,
@@ -211,14 +158,14 @@ def _summary(
         "require_positive": rule.require_positive if rule.name == "stage" else None,
         **random_info,
         "include_tail": rule.include_tail,
-        "units": f"points/{scale}" if use_points else "float",
-        "retained_ratio": (kept / n) if n else None,
+        "units": f"points/{scale}" if scale is not None else "float",
+        "retained_ratio": (n_kept / n) if n else None,
         "rollout_candidates": n,
-        "rollout_kept": kept,
-        "rollout_episodes": int(roll["episode_index"].nunique()) if n else 0,
-        "zero_delta_fraction": float((roll["_d"].to_numpy() == 0).mean()) if n and not unscored else None,
-        "demo_chunks": int(len(demo_rows)),
-        "demo_episodes": int(demo_rows["episode_index"].nunique()),
+        "rollout_kept": n_kept,
+        "rollout_episodes": _distinct_sorted(roll.episode),  # the pool is in episode order
+        "zero_delta_fraction": float((roll.d == 0).mean()) if n and not unscored else None,
+        "demo_chunks": len(demo),
+        "demo_episodes": int(np.unique(demo.episode).size),
         "failed_episodes": sorted(int(e) for e in failed),
         "n_failed_episodes": len(failed),
         "per_bin": bins_report,

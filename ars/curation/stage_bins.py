@@ -1,15 +1,15 @@
 """The stage rule (`sec:progress-guided-policy-learning`): B equal-width bins of p_t, the top round(α·n)
-chunks by Δ_t kept within each bin. ``roll`` tables come from :func:`ars.curation.rules.select`: one row
-per rollout candidate in (episode, frame) order, with ``progress`` (p_t), ``_d`` (Δ_t, in points when
-``scale`` is set) and ``_pp`` (p_t in points)."""
+chunks by Δ_t kept within each bin, ties broken by (episode_index, frame_index). Works on a whole
+:class:`ars.curation.chunk_pool.ChunkPool` at once: one grouping of the chunks by bin, then one partial
+partition per bin to find its threshold, no full sort by Δ_t."""
 
 from __future__ import annotations
 
 from fractions import Fraction
 
 import numpy as np
-import pandas as pd
 
+from ars.curation.chunk_pool import ChunkPool
 from ars.curation.rule_config import RuleConfig
 
 
@@ -35,37 +35,66 @@ def keep_count(alpha: float, n: int) -> int:
     return int(Fraction(str(alpha)) * n + Fraction(1, 2))
 
 
-def stage_kept(roll: pd.DataFrame, rule: RuleConfig, scale: int | None) -> tuple[np.ndarray, list[dict]]:
-    """Top round(α·n) by Δ_t within each bin of p_t; ties by (episode_index, frame_index) ascending."""
-    k = bin_index(roll["progress"].to_numpy(), rule.bins, roll["_pp"].to_numpy() if scale else None, scale)
-    d = roll["_d"].to_numpy()
-    kept = np.zeros(len(roll), dtype=bool)
+def by_bin(k: np.ndarray, bins: int) -> tuple[np.ndarray, np.ndarray]:
+    """Rows grouped by bin: (rows, bounds) with rows int64 (N,) and bounds int64 (bins + 1,), so that bin b
+    holds ``rows[bounds[b]:bounds[b + 1]]``, in ascending row order (a stable sort of k, int (N,) in
+    [0, bins))."""
+    small = np.int16 if bins <= np.iinfo(np.int16).max else np.int64  # 16-bit keys take numpy's radix sort
+    rows = np.argsort(k.astype(small), kind="stable")
+    bounds = np.concatenate([[0], np.cumsum(np.bincount(k, minlength=bins))]).astype(np.int64)
+    return rows, bounds
+
+
+def top_by_delta(d: np.ndarray, m: int) -> np.ndarray:
+    """Mask (n,) of the m largest of d (n,), ties at the m-th value taken in position order.
+
+    The same set as the first m of a stable sort on −d: every value above the m-th largest, then the
+    earliest of the values equal to it.
+    """
+    n = d.size
+    if m >= n:
+        return np.ones(n, dtype=bool)
+    if m <= 0:
+        return np.zeros(n, dtype=bool)
+    t = np.partition(d, n - m)[n - m]  # the m-th largest value
+    mask = d > t
+    ties = np.flatnonzero(d == t)
+    mask[ties[: m - int(mask.sum())]] = True
+    return mask
+
+
+def stage_kept(pool: ChunkPool, rule: RuleConfig, scale: int | None) -> tuple[np.ndarray, list[dict]]:
+    """I_t (bool (N,)) over ``pool`` (in (episode, frame) order) and the per-bin report: top round(α·n) by
+    Δ_t within each bin of p_t, ties by (episode_index, frame_index) ascending; with ``scale`` bins and Δ_t
+    are taken in integer points (``pool.points``, ``pool.d``)."""
+    k = bin_index(pool.progress, rule.bins, pool.points if scale else None, scale)
+    rows, bounds = by_bin(k, rule.bins)
+    kept = np.zeros(len(pool), dtype=bool)
     report = []
     for b in range(rule.bins):
-        idx = np.flatnonzero(k == b)  # already in (episode, frame) order
+        idx = rows[bounds[b] : bounds[b + 1]]  # already in (episode, frame) order
+        d = pool.d[idx]
         n = idx.size
-        m = keep_count(rule.alpha, n)
-        # Stable sort on -Δ keeps the (episode, frame) order among equal Δ.
-        order = idx[np.argsort(-d[idx], kind="stable")] if n else idx
-        chosen = order[:m]
+        chosen = top_by_delta(d, keep_count(rule.alpha, n))
         if rule.require_positive:
-            chosen = chosen[d[chosen] > 0]
-        kept[chosen] = True
+            chosen &= d > 0
+        kept[idx[chosen]] = True
         thr = None
         tied_dropped = 0
-        if chosen.size:
-            t = d[chosen].min()
+        picked = d[chosen]
+        if picked.size:
+            t = picked.min()
             thr = int(t) if scale else float(t)
             # Chunks with Δ equal to the threshold that the tie-break left out: with ties, neither
             # Δ > threshold nor Δ >= threshold reproduces the selection on its own.
-            tied_dropped = int(np.sum(d[idx] == t) - np.sum(d[chosen] == t))
+            tied_dropped = int(np.sum(d == t) - np.sum(picked == t))
         report.append(
             {
                 "bin": b,
                 "low": b / rule.bins,
                 "high": (b + 1) / rule.bins,
                 "candidates": int(n),
-                "kept": int(chosen.size),
+                "kept": int(picked.size),
                 "threshold": thr,
                 "tied_dropped": tied_dropped,
             }
