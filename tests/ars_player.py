@@ -27,7 +27,9 @@ _FRAMES = re.compile(r"Video: (\d+) frames \(0\.\.(\d+)\)")
 def _text(content: Any) -> str:
     if isinstance(content, str):
         return content
-    return "\n".join(p.get("text", "") for p in content or [] if isinstance(p, dict) and p.get("type") == "text")
+    return "\n".join(
+        p.get("text", "") for p in content or [] if isinstance(p, dict) and p.get("type") == "text"
+    )
 
 
 def _stage(names: set[str]) -> str:
@@ -121,7 +123,9 @@ class FaultMix:
     ``slow_s``: how long a too-slow reply waits (set it above the client's ``timeout_s``);
     ``retry_after``: the Retry-After a 429/503 sends. ``counts`` tallies what was injected."""
 
-    def __init__(self, slow_s: float, retry_after: float = 5.0, never_finish_frames: int | None = None) -> None:
+    def __init__(
+        self, slow_s: float, retry_after: float = 5.0, never_finish_frames: int | None = None
+    ) -> None:
         self.slow_s, self.retry_after, self.never_finish = slow_s, retry_after, never_finish_frames
         self.n = 0
         self.counts: dict[str, int] = {}
@@ -151,7 +155,12 @@ class FaultMix:
             (29, 9, "503", lambda: error(503, "loopback: overloaded", retry_after=self.retry_after)),
             (29, 12, "reset", lambda: Scripted(reset=True)),
             (29, 15, "slow", lambda: Scripted(delay_s=self.slow_s, body=ars_reply(body).body)),
-            (29, 18, "malformed arguments", lambda: completion(tool_calls=[("inspect_visual", '{"start": ')])),
+            (
+                29,
+                18,
+                "malformed arguments",
+                lambda: completion(tool_calls=[("inspect_visual", '{"start": ')]),
+            ),
             (29, 21, "unknown tool", lambda: completion(tool_calls=[("teleport_robot", {"to": "goal"})])),
             (29, 24, "text only", lambda: completion("The robot seems to do fine.")),
         )

@@ -155,7 +155,8 @@ class _Batch:
             self.bar.close()
             self.leases.sweep()
         if self.stopped is not None:
-            raise ScoringStopped(self.stopped, len(self.out), len(self.keys) - len(self.out))
+            ok = sum(v.status == "ok" for v in self.out.values())
+            raise ScoringStopped(self.stopped, ok, len(self.out) - ok, len(self.keys) - len(self.out))
         return {k: self.out[k] for k in self.keys}
 
     def _settle(self, k: EpisodeKey, score: EpisodeScore, count: bool = True) -> None:

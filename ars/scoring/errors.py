@@ -26,12 +26,12 @@ class EndpointCheckFailed(ScoringError):
 class ScoringStopped(ScoringError):
     """Every endpoint was taken out of rotation during the batch."""
 
-    def __init__(self, why: str, finished: int, left: int) -> None:
-        self.why, self.finished, self.left = why, finished, left
+    def __init__(self, why: str, scored: int, failed: int, left: int) -> None:
+        self.why, self.scored, self.failed, self.left = why, scored, failed, left
         super().__init__(
-            f"scoring stopped: no VLM endpoint left in rotation ({why}). {finished} episode(s) are "
-            f"scored and kept in the score cache, {left} not yet; fix the server and rerun the same "
-            "command to go on"
+            f"scoring stopped: no VLM endpoint left in rotation ({why}). {scored} episode(s) are scored "
+            f"and kept in the score cache, {failed} failed, {left} not run; fix the server and rerun the "
+            "same command to go on (failed ones are retried)"
         )
 
 

@@ -51,8 +51,10 @@ class ScoringActor:
     once; ``score`` runs the asyncio batch on a shard of episode keys."""
 
     def __init__(
-        self, parts: dict, concurrency: int, vlm_concurrency: int | None, board: Any, owner: str
+        self, parts: dict, concurrency: int, vlm_concurrency: int | None, board: str | None, owner: str
     ) -> None:
+        import ray
+
         from ars.scorers import make_scorer
         from ars.scoring.ray_health import SharedHealth
         from ars.scoring.run_config import batch_settings, open_catalog, scorer_params
@@ -65,7 +67,7 @@ class ScoringActor:
         self.scorer = make_scorer(cfg.curation.scorer.name, **scorer_params(cfg))
         endpoints = getattr(self.scorer, "endpoints", None)
         if endpoints is not None and board is not None:
-            endpoints.use_health(SharedHealth(board))
+            endpoints.use_health(SharedHealth(ray.get_actor(board)))
         self.cache = ScoreCache(Path(cfg.paths.cache_dir), self.scorer.provenance())
         self.settings = replace(batch_settings(cfg, concurrency), progress=False, lease_owner=owner)
         self.settled = 0
@@ -108,9 +110,15 @@ def score_on_ray(
     left = [k for k in keys if (c := cache.get(trajs[k])) is None or not is_final(c, settings)]
     n = min(cfg.ray.scoring.actors, len(left))
     endpoints = getattr(scorer, "endpoints", None)
-    board = None
-    if endpoints is not None:
-        board = ray.remote(HealthBoard).options(max_restarts=-1).remote(endpoints.config.breaker_failures)
+    run = uuid.uuid4().hex[:8]
+    board, board_name = None, None
+    if endpoints is not None:  # named, so actors look it up instead of holding a handle argument
+        board_name = f"ars-endpoint-health-{run}"
+        board = (
+            ray.remote(HealthBoard)
+            .options(name=board_name, max_restarts=-1)
+            .remote(endpoints.config.breaker_failures)
+        )
     vlm_total = int(cfg.vlm.concurrency) if cfg.get("vlm") and "concurrency" in cfg.vlm else None
     per_vlm = shares(vlm_total, n) if vlm_total else [None] * n
     per_batch = shares(int(cfg.curation.concurrency), n)
@@ -121,10 +129,9 @@ def score_on_ray(
         max_restarts=retries,
         max_task_retries=retries,
     )
-    run = uuid.uuid4().hex[:8]
     parts = run_parts(cfg)
     actors = [
-        actor_cls.remote(parts, per_batch[i], per_vlm[i], board, f"ray:{run}:shard{i}") for i in range(n)
+        actor_cls.remote(parts, per_batch[i], per_vlm[i], board_name, f"ray:{run}:shard{i}") for i in range(n)
     ]
     try:
         keys_ok = ray.get([a.cache_key.remote() for a in actors])
@@ -149,7 +156,8 @@ def score_on_ray(
     out = {k: s for k in keys if (s := cache.get(trajs[k])) is not None}
     stopped = [r["stopped"] for r in results if r["stopped"]]
     if stopped:
-        raise ScoringStopped(stopped[0], len(out), len(keys) - len(out))
+        ok = sum(v.status == "ok" for v in out.values())
+        raise ScoringStopped(stopped[0], ok, len(out) - ok, len(keys) - len(out))
     missing = [k for k in keys if k not in out]
     if missing:
         raise ScoringError(f"{len(missing)} episode(s) have no score after the Ray run (first: {missing[0]})")

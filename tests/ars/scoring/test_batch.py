@@ -3,6 +3,8 @@
 The scorers here are TEST DOUBLES (scripted, no model): they exist to exercise the batch machinery.
 """
 
+import os
+
 from ars.data.episode_score import EpisodeScore
 from ars.data.lerobot_io import DatasetSpec, EpisodeCatalog, OutcomeSpec
 from ars.scoring.batch import score_episodes
@@ -151,3 +153,44 @@ def test_leases_keep_workers_apart_and_dead_workers_are_taken_over(tiny_data, tm
     t.join()
     assert s.calls == 2  # episodes 1 and 2 (the dead worker's); episode 0 came from the other worker
     assert all(v.status == "ok" for v in out.values())
+
+
+def test_a_dead_owner_on_this_host_loses_its_lease_at_once_and_sweep_leaves_nothing(tmp_path):
+    import socket
+    import subprocess
+    import sys
+
+    from ars.scoring.leases import Leases, dead_on_this_host
+
+    gone = subprocess.Popen([sys.executable, "-c", "pass"])
+    gone.wait()
+    dead = f"{socket.gethostname()}:{gone.pid}:0000"
+    assert dead_on_this_host(dead) and not dead_on_this_host(f"{socket.gethostname()}:{os.getpid()}:x")
+    assert not dead_on_this_host(f"other-host:{gone.pid}:x")  # another host: only the TTL tells
+    Leases(tmp_path, ttl_s=600, owner=dead).acquire("d", 1)  # crashed just after taking it
+    Leases(tmp_path, ttl_s=600, owner="other-host:1:x").acquire("d", 2)  # alive elsewhere
+    me = Leases(tmp_path, ttl_s=600)
+    assert me.acquire("d", 1)  # no 10-minute wait for a process known to be dead
+    assert not me.acquire("d", 2)
+    me.release("d", 1)
+    assert me.sweep() == 0 and [p.name for p in tmp_path.rglob("*.lease")] == ["000002.lease"]
+    Leases(tmp_path, ttl_s=600, owner=dead).acquire("e", 3)
+    Leases(tmp_path, ttl_s=600, owner="other-host:1:x").release("d", 2)
+    assert me.sweep() == 1 and not tmp_path.exists()  # stale leases and empty folders are gone
+
+
+def test_infrastructure_failures_stop_being_retried_after_max_infra_runs(tiny_data, tmp_path):
+    class Down(ScriptedScorer):
+        def score(self, trajectory):
+            s = super().score(trajectory)
+            s.status, s.error, s.extra = "failed", "VLMUnavailable: endpoint down", {"infrastructure": True}
+            return s
+
+    s = Down()
+    cat, cache = _setup(tiny_data, tmp_path, s)
+    for _ in range(4):
+        out = score_episodes(cat.keys(), cat.open, s, cache, progress=False, max_runs=2, max_infra_runs=3)
+    assert s.calls == 3 * len(cat.keys())  # the fourth run retries nothing
+    one = next(iter(out.values()))
+    assert one.extra["runs"] == 0 and one.extra["infra_runs"] == 3
+    assert "failed this episode in 3 runs: given up (curation.max_infra_runs=3" in one.error

@@ -70,7 +70,9 @@ def _leases(cache: Path) -> list[Path]:
     return list(cache.rglob("*.lease*"))
 
 
-def test_every_episode_ends_scored_or_failed_with_a_reason_under_the_fault_mix(rollouts, tmp_path, monkeypatch):
+def test_every_episode_ends_scored_or_failed_with_a_reason_under_the_fault_mix(
+    rollouts, tmp_path, monkeypatch
+):
     from omegaconf import OmegaConf
 
     from ars.common.config import compose
@@ -78,7 +80,9 @@ def test_every_episode_ends_scored_or_failed_with_a_reason_under_the_fault_mix(r
     from train import validate
 
     monkeypatch.setenv("ARS_TEST_VLM_KEY", SECRET)
-    faults = FaultMix(slow_s=1.6, retry_after=30, never_finish_frames=NEVER)  # a Retry-After of 30 s is capped at 0.2 s
+    faults = FaultMix(
+        slow_s=1.6, retry_after=30, never_finish_frames=NEVER
+    )  # a Retry-After of 30 s is capped at 0.2 s
     with ScriptedOpenAIServer(default=faults, api_key=SECRET) as server:
         cfg = compose([*_overrides(server.url, rollouts, tmp_path / "cache"), f"run_dir={tmp_path / 'run'}"])
         OmegaConf.set_struct(cfg, False)
@@ -106,12 +110,16 @@ def test_every_episode_ends_scored_or_failed_with_a_reason_under_the_fault_mix(r
     assert not _leases(tmp_path / "cache")
 
 
-def test_a_sigkilled_run_restarts_at_once_and_finishes_the_in_flight_episodes_concurrently(rollouts, tmp_path):
+def test_a_sigkilled_run_restarts_at_once_and_finishes_the_in_flight_episodes_concurrently(
+    rollouts, tmp_path
+):
     cache, out = tmp_path / "cache", tmp_path / "out"
     env = {**os.environ, "ARS_TEST_VLM_KEY": SECRET, "PYTHONUNBUFFERED": "1"}
     with ScriptedOpenAIServer(default=ars_reply, api_key=SECRET, latency_s=0.1) as server:
         cmd = [sys.executable, "-m", "ars.score", f"out={out}", *_overrides(server.url, rollouts, cache)]
-        first = subprocess.Popen(cmd, cwd=REPO_ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        first = subprocess.Popen(
+            cmd, cwd=REPO_ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT
+        )
         deadline = time.monotonic() + 120
         while len(_score_files(cache)) < 3 and time.monotonic() < deadline and first.poll() is None:
             time.sleep(0.05)

@@ -31,7 +31,9 @@ def test_a_curation_below_min_completion_stops_with_the_counts_and_reasons(tiny_
     from ars.scoring.errors import CurationIncomplete
 
     monkeypatch.setitem(SCORERS, "scripted_test_double", lambda **kw: ScriptedScorer(fail={3}))
-    with pytest.raises(CurationIncomplete, match=r"only 2 of 3 episodes.*1x RuntimeError: endpoint timed out"):
+    with pytest.raises(
+        CurationIncomplete, match=r"only 2 of 3 episodes.*1x RuntimeError: endpoint timed out"
+    ):
         curate_on_fixture(tiny_data, tmp_path, ["curation.scorer.name=scripted_test_double"])
     assert not (tmp_path / "run" / "curate" / "selection.parquet").exists()  # nothing to train on
     assert (tmp_path / "run" / "curate" / "scores.jsonl").is_file()  # what failed, to look at

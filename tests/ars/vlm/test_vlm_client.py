@@ -90,6 +90,46 @@ def test_429_honours_retry_after(server):
     assert 0.75 * 2.0 <= sleep.delays[1] <= 2.0  # no header: the normal backoff of the second attempt
 
 
+def test_503_honours_retry_after_and_every_retry_after_is_capped(server):
+    server.script(
+        [error(503, "loading", retry_after=7), error(429, "later", retry_after=3600), completion("ok")]
+    )
+    sleep = FakeSleep()
+    (reply,), _ = _chat(_cfg(server, max_retry_after_s=120.0), sleep=sleep)
+    assert reply.text == "ok" and sleep.delays == [7.0, 120.0]  # 503's header honoured; one hour capped
+
+
+def test_the_breaker_takes_an_endpoint_out_after_consecutive_failures(server):
+    from ars.vlm.errors import EndpointOutOfRotation
+    from ars.vlm.health import EndpointHealth
+
+    health = EndpointHealth(threshold=2)
+    server.script([error(500, "a"), completion("ok"), error(500, "b"), error(500, "c")])
+    cfg = _cfg(server, max_retries=0)
+
+    async def go():
+        async with VLMClient(cfg, sleep=FakeSleep(), health=health) as client:
+            outcomes = []
+            for _ in range(5):
+                try:
+                    outcomes.append((await client.chat(USER)).text)
+                except VLMUnavailable as e:
+                    outcomes.append(type(e).__name__)
+            return outcomes
+
+    # a success resets the count; two failures in a row open the breaker; then nothing is sent
+    assert asyncio.run(go()) == [
+        "VLMUnavailable",
+        "ok",
+        "VLMUnavailable",
+        "VLMUnavailable",
+        "EndpointOutOfRotation",
+    ]
+    assert health.is_open(cfg.base_url) and "HTTP 500: c" in health.reason(cfg.base_url)
+    assert len(server.chat_bodies) == 4
+    assert issubclass(EndpointOutOfRotation, VLMUnavailable)
+
+
 def test_400_fails_at_once_naming_status_and_message(server):
     server.script([error(400, "Image content is not supported in tool messages"), completion("never sent")])
     sleep = FakeSleep()
