@@ -134,6 +134,11 @@ def test_lerobot_dataset_config_needs_a_root():
         ),
         (["+curation.scorer.params.foo=1"], r"unknown parameter\(s\) \['foo'\]; accepted: success_feature"),
         (["+curation.scorer.params.near=0.5"], r"need 0 < near < far"),
+        (["curation.executor=slurm"], r"curation.executor='slurm' is not valid; choose one of: local, ray"),
+        (["curation.executor=ray", "ray.scoring.actors=0"], r"ray.scoring.actors must be >= 1"),
+        (["curation.min_completion=1.5"], r"curation.min_completion must be in \[0, 1\]"),
+        (["curation.max_infra_runs=0"], r"curation.max_infra_runs must be >= 1"),
+        (["curation.endpoint_check=full"], r"curation.endpoint_check='full' is not valid; choose one of: quick"),
     ],
 )
 def test_bad_values_name_the_key(overrides, match):
@@ -145,6 +150,13 @@ def _train(*args, cwd=REPO_ROOT):
     return subprocess.run(
         [sys.executable, str(Path(REPO_ROOT) / "train.py"), *args], capture_output=True, text=True, cwd=cwd
     )
+
+
+@pytest.mark.parametrize("group", ["local", "cluster"])
+def test_ray_configs_compose_and_validate(group):
+    cfg = _compose([f"ray={group}", "curation.executor=ray"])
+    validate(cfg)
+    assert cfg.ray.address == (None if group == "local" else "auto") and cfg.ray.scoring.num_gpus == 0
 
 
 def test_unknown_option_lists_the_choices():
