@@ -116,6 +116,9 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
         )
 
     atomic.write_text(out / "scores.jsonl", "".join(json.dumps(r, default=str) + "\n" for r in score_log))
+    if rows:  # what was scored stays readable even when the run stops below min_completion
+        prog = pd.concat(rows, ignore_index=True)
+        atomic.write_parquet(out / "progress.parquet", prog, {"points_scale": str(scale)} if scale else None)
     require_completion(scores, to_score, c.min_completion)
     sel = select(
         curves, rule, demo_episodes=unscored_demos, failed_episodes=failed, unscored_rollouts=unscored_roll
@@ -126,9 +129,6 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     table["dataset_episode_index"] = [by_index[i].local_index for i in table.episode_index]
     table = table.sort_values(["episode_index", "frame_index"], kind="stable").reset_index(drop=True)
 
-    if rows:
-        prog = pd.concat(rows, ignore_index=True)
-        atomic.write_parquet(out / "progress.parquet", prog, {"points_scale": str(scale)} if scale else None)
     atomic.write_parquet(out / "selection.parquet", table)
 
     outcomes = [trajs[k].outcome for k in keys if trajs[k].source == "rollout"]

@@ -37,6 +37,7 @@ def test_a_curation_below_min_completion_stops_with_the_counts_and_reasons(tiny_
         curate_on_fixture(tiny_data, tmp_path, ["curation.scorer.name=scripted_test_double"])
     assert not (tmp_path / "run" / "curate" / "selection.parquet").exists()  # nothing to train on
     assert (tmp_path / "run" / "curate" / "scores.jsonl").is_file()  # what failed, to look at
+    assert set(pd.read_parquet(tmp_path / "run" / "curate" / "progress.parquet").episode_index) == {2, 4}
 
 
 def test_progress_diagnostics_of_the_scored_rollouts():
