@@ -3,8 +3,10 @@
     .venv/bin/python bench/bench_ars_harness.py
 
 1. ``inspect_visual`` latency (p50/p95) on a 520-frame 256x256 LeRobot video: a 16-frame tile, with and
-   without a crop, through the real decoder (LeRobot's PyAV path), against decoding the whole video per
-   call and picking the frames.
+   without a crop, through the real decoder. Cold (a fresh session, no file open, nothing decoded or
+   drawn before) against the target p50 <= 20 ms, and warm (the same call again in the session, frames
+   from its cache); peers: the previous path (LeRobot's ``decode_video_frames`` and a PIL label drawn per
+   frame) and decoding the whole video per call.
 2. Harness time per trajectory beside model time: the sim_oracle test double driving the full workflow
    on a 390-frame trajectory (all of it is harness + decoding, since the oracle answers instantly).
 3. Input tokens per trajectory for one inspection plan with and without the media retention policy
@@ -25,39 +27,96 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.append(str(Path(__file__).resolve().parents[1] / "tests"))
 
 
-def _pct(xs: list[float]) -> str:
-    a = np.asarray(xs) * 1000
-    return f"p50 {np.percentile(a, 50):7.1f} ms  p95 {np.percentile(a, 95):7.1f} ms"
+TARGET_COLD_P50_MS = 20.0
+
+
+def _p(xs: list[float], q: float) -> float:
+    return float(np.percentile(np.asarray(xs) * 1000, q))
+
+
+def _old_tile(frames: np.ndarray, indices: list[int]) -> np.ndarray:
+    """The tile as the harness drew it before: a PIL image, ImageDraw and default font per frame."""
+    from PIL import Image, ImageDraw
+
+    cells = []
+    for f, i in zip(frames, indices, strict=True):
+        im = Image.fromarray(f)
+        d = ImageDraw.Draw(im)
+        box = d.textbbox((0, 0), f"f{i}")
+        d.rectangle((0, 0, box[2] + 3, box[3] + 3), fill=(0, 0, 0))
+        d.text((2, 1), f"f{i}", fill=(255, 255, 0))
+        cells.append(np.asarray(im))
+    return np.concatenate([np.concatenate(cells[r : r + 4], axis=1) for r in range(0, len(cells), 4)])
 
 
 def bench_inspect(tmp: Path) -> None:
+    """Cold: each interval in a fresh session with no file open and no label drawn, so the call opens the
+    video, decodes its frames and draws its labels. Warm: the same call again in that session."""
     from factories import TASK_A, make_dataset
+    from lerobot.datasets.video_utils import decode_video_frames
 
     from ars.agent.session import open_session
     from ars.data.lerobot_io import DatasetSpec, LeRobotEpisodes, OutcomeSpec
+    from ars.harness.evidence import sample_frames
+    from ars.harness.labels import label_patch
 
     root = make_dataset(tmp / "long", [dict(n=520, task=TASK_A)], repo_id="bench/long", image_size=256)
-    traj = LeRobotEpisodes(
-        DatasetSpec("b", "bench/long", root), "observation.images.main", OutcomeSpec()
-    ).open(0)
-    rng = np.random.default_rng(0)
-    starts = rng.integers(0, 520 - 64, size=20)
+    episodes = LeRobotEpisodes(DatasetSpec("b", "bench/long", root), "observation.images.main", OutcomeSpec())
+    traj = episodes.open(0)
+    starts = np.random.default_rng(0).integers(0, 520 - 64, size=20)
+    print(
+        f"inspect_visual, 16-frame tile of a 64-frame interval, {traj.n_frames}-frame "
+        f"{traj.size[1]}x{traj.size[0]} LeRobot video, {len(starts)} distinct intervals:"
+    )
+    open_session(traj).call("inspect_visual", {"start": 0, "end": 63})  # imports and first-use set-up
     for label, extra in (("tile 16", {}), ("tile 16 + crop", {"crop": [0.25, 0.25, 0.75, 0.75]})):
-        s = open_session(traj)
-        times = []
+        cold, warm, hits = [], [], 0
         for a in starts:
+            args = {"start": int(a), "end": int(a) + 63, "num_frames": 16, **extra}
+            episodes.close()  # no video file open
+            label_patch.cache_clear()  # no label drawn
+            s = open_session(episodes.open(0))
             t0 = time.perf_counter()
-            out = s.call("inspect_visual", {"start": int(a), "end": int(a) + 63, "num_frames": 16, **extra})
-            times.append(time.perf_counter() - t0)
+            out = s.call("inspect_visual", args)
+            cold.append(time.perf_counter() - t0)
             assert out["ok"], out["message"]
-        print(f"inspect_visual {label:16s} {_pct(times)}")
-    times = []
+            for _ in range(3):
+                t0 = time.perf_counter()
+                s.call("inspect_visual", args)
+                warm.append(time.perf_counter() - t0)
+            hits += s.state.frames.hits
+        verdict = "PASS" if _p(cold, 50) <= TARGET_COLD_P50_MS else "FAIL"
+        print(
+            f"  {label:15s} cold p50 {_p(cold, 50):5.1f} ms  p95 {_p(cold, 95):5.1f} ms "
+            f"(target p50 <= {TARGET_COLD_P50_MS:g} ms: {verdict});  "
+            f"warm p50 {_p(warm, 50):5.1f} ms  p95 {_p(warm, 95):5.1f} ms ({hits} frames from the cache)"
+        )
+    cam = "observation.images.main"
+    video = root / episodes.ds.meta.get_video_file_path(0, cam)
+    t_start = float(episodes.episodes[0][f"videos/{cam}/from_timestamp"])
+    before = []
+    for a in starts:
+        frames = sample_frames(int(a), int(a) + 63, 16)
+        t0 = time.perf_counter()
+        stamps = [t_start + float(i) / traj.fps for i in frames]
+        px = decode_video_frames(video, stamps, 0.5 / traj.fps, backend="pyav", return_uint8=True)
+        _old_tile(px.permute(0, 2, 3, 1).numpy(), frames)
+        before.append(time.perf_counter() - t0)
+    print(
+        f"  peer: previous path (LeRobot decode_video_frames + PIL label per frame, per call) "
+        f"p50 {_p(before, 50):5.1f} ms  p95 {_p(before, 95):5.1f} ms"
+    )
+    whole = []
     for a in starts[:8]:
         t0 = time.perf_counter()
-        whole = traj.frames(0, traj.last_frame)
-        _ = whole[np.linspace(a, a + 63, 16).round().astype(int)]
-        times.append(time.perf_counter() - t0)
-    print(f"decode whole video per call   {_pct(times)}")
+        all_frames = traj.frames(0, traj.last_frame)
+        _ = all_frames[np.linspace(a, a + 63, 16).round().astype(int)]
+        whole.append(time.perf_counter() - t0)
+    print(
+        f"  peer: decode the whole video per call (decode only)            "
+        f"p50 {_p(whole, 50):5.1f} ms  p95 {_p(whole, 95):5.1f} ms"
+    )
+    episodes.close()
 
 
 def bench_harness_time(tmp: Path) -> None:

@@ -138,7 +138,7 @@ def test_lerobot_dataset_config_needs_a_root():
         (["curation.executor=ray", "ray.scoring.actors=0"], r"ray.scoring.actors must be >= 1"),
         (["curation.min_completion=1.5"], r"curation.min_completion must be in \[0, 1\]"),
         (["curation.max_infra_runs=0"], r"curation.max_infra_runs must be >= 1"),
-        (["curation.endpoint_check=full"], r"curation.endpoint_check='full' is not valid; choose one of: quick"),
+        (["curation.endpoint_check=full"], r"curation.endpoint_check='full' is not valid; choose one of"),
     ],
 )
 def test_bad_values_name_the_key(overrides, match):

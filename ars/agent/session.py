@@ -20,6 +20,7 @@ from ars.data.trajectory import Trajectory, TrajectoryError
 from ars.harness import media, progress_tools  # noqa: F401 - registers the progress tools
 from ars.harness.arguments import problem
 from ars.harness.evidence import sample_frames
+from ars.harness.frame_cache import DEFAULT_MAX_BYTES, FrameCache
 from ars.harness.handlers import HANDLERS
 from ars.harness.progress import SCALE, ProgressCurve, candidate_points
 from ars.harness.settings import HarnessSettings
@@ -181,7 +182,7 @@ class Session:
                 what = "every frame of the video" if whole else f"{len(item.frames)} evenly spaced frames"
                 lines.append(f"Evidence {vid} follows: {what}, frames {list(item.frames)}.")
                 frames = media.clip(
-                    t.frames_at(list(item.frames)), list(item.frames), st.settings.clip_max_side
+                    st.frames.frames_at(list(item.frames)), list(item.frames), st.settings.clip_max_side
                 )
             else:
                 lines.append(
@@ -233,10 +234,13 @@ def open_session(
     hints: str = "",
     settings: HarnessSettings | None = None,
     reference_loader: ReferenceLoader | None = None,
+    frame_cache_bytes: int = DEFAULT_MAX_BYTES,
 ) -> Session:
     """A session at stage E. ``outcome`` True/False/None; ``references`` dicts ``{kind: image|clip|text,
     path or text, label: positive|negative|None, progress: float|None}``; ``candidate`` T+1 floats in
-    [0, 1] or (frame, value) pairs, audited in stage P (the curve starts from it)."""
+    [0, 1] or (frame, value) pairs, audited in stage P (the curve starts from it). ``frame_cache_bytes``
+    bounds the decoded frames the session keeps between tool calls (bytes; 0 keeps none); it changes
+    speed and memory only, never a result."""
     wf = get_workflow(workflow)
     refs = [dict(r) for r in (references or [])]
     for i, r in enumerate(refs):
@@ -255,7 +259,16 @@ def open_session(
             raise ValueError(f"reference {i}: a text reference needs text")
         if r["kind"] != "text" and not r.get("path"):
             raise ValueError(f"reference {i}: an {r['kind']} reference needs a path")
-    state = State(trajectory, wf, settings or HarnessSettings(), outcome, refs, hints, stage=wf.stages[0][0])
+    state = State(
+        trajectory,
+        wf,
+        settings or HarnessSettings(),
+        outcome,
+        refs,
+        hints,
+        stage=wf.stages[0][0],
+        frame_cache=FrameCache(trajectory.frames_at, frame_cache_bytes),
+    )
     session = Session(state, reference_loader)
     if candidate is not None:
         session.candidate_points = candidate_points(candidate, trajectory.n_frames)

@@ -3,7 +3,8 @@
 This is the ars package's only lerobot import.
 
 Several datasets may be configured (e.g. one of demos, one of rollouts); their episodes get a global index
-in config order, as LeRobot's multi-dataset does. Video is decoded with PyAV (no system FFmpeg needed).
+in config order, as LeRobot's multi-dataset does. Video is decoded with PyAV (no system FFmpeg needed),
+only the frames asked for (:mod:`ars.data.video_decoder`), from files kept open in a small pool.
 Older datasets (v2.1) are converted with LeRobot's own converter:
 ``python -m lerobot.scripts.convert_dataset_v21_to_v30 --repo-id=...``.
 """
@@ -19,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ars.data.trajectory import EpisodeKey, Trajectory, TrajectoryError
+from ars.data.video_pool import VideoPool
 
 SOURCES = ("demo", "rollout", "table")
 OUTCOME_KINDS = ("none", "feature", "table")
@@ -125,6 +127,7 @@ class LeRobotEpisodes:
         self.size = (int(h), int(w))
         self.episodes = meta.episodes
         self._info_bytes = (root / "meta" / "info.json").read_bytes()
+        self.videos = VideoPool()  # open video files shared by this dataset's trajectories
 
     def __len__(self) -> int:
         return len(self.episodes)
@@ -181,9 +184,11 @@ class LeRobotEpisodes:
         if name not in self.ds.meta.features or self.ds.meta.features[name]["dtype"] in ("video", "image"):
             raise TrajectoryError(f"{self.key(local)}: no per-frame feature {name!r} in the dataset")
         lo, hi = self._rows(local)
-        col = self.ds.hf_dataset.select(range(lo, hi))[name]
-        arr = np.stack([np.asarray(v, dtype=np.float64).reshape(-1) for v in col])
-        return arr
+        # One numpy slice of the column: iterating rows formats each into torch tensors, ~10x slower.
+        col = self.ds.hf_dataset.with_format("numpy", columns=[name])[lo:hi][name]
+        if isinstance(col, np.ndarray) and col.dtype != object:
+            return col.astype(np.float64).reshape(hi - lo, -1)
+        return np.stack([np.asarray(v, dtype=np.float64).reshape(-1) for v in col])
 
     def open(self, local: int) -> Trajectory:
         key = self.key(local)
@@ -264,21 +269,25 @@ class LeRobotEpisodes:
         return _label(table.loc[local, self.outcome.column], where)
 
     def _decode(self, path: Path, t0: float, idx: np.ndarray, key: EpisodeKey) -> np.ndarray:
-        from lerobot.datasets.video_utils import decode_video_frames
-
+        """Frames ``idx`` (original indices of the episode starting at ``t0`` s in ``path``): uint8
+        (N, H, W, 3). Only the frames asked for are decoded (see :mod:`ars.data.video_decoder`)."""
         if idx.size == 0:
             return np.zeros((0, *self.size, 3), np.uint8)
         # Decode the sorted unique frames once, then put them back in the requested order.
         uniq, inverse = np.unique(idx, return_inverse=True)
         stamps = [t0 + float(i) / self.fps for i in uniq]
         try:
-            frames = decode_video_frames(path, stamps, 0.5 / self.fps, backend="pyav", return_uint8=True)
-        except Exception as e:  # noqa: BLE001 - av and lerobot raise many types for bad videos
+            with self.videos.borrow(path, self.fps) as video:
+                out = video.frames_at_times(stamps)
+        except Exception as e:  # noqa: BLE001 - av raises many types for bad videos
             raise TrajectoryError(f"{key}: cannot decode frames from {path}: {e}") from None
-        out = frames.permute(0, 2, 3, 1).numpy()
         if out.shape[0] != uniq.size:
             raise TrajectoryError(f"{key}: decoded {out.shape[0]} frames, asked for {uniq.size}")
         return out[inverse]
+
+    def close(self) -> None:
+        """Close the video files kept open between frame requests (they reopen when needed)."""
+        self.videos.close()
 
 
 _PROBED: dict[Path, None] = {}
@@ -347,3 +356,8 @@ class EpisodeCatalog:
 
     def source_of(self, key: EpisodeKey) -> str:
         return self.part(key)._source(key.local_index)
+
+    def close(self) -> None:
+        """Close the video files the datasets keep open (they reopen when frames are asked for)."""
+        for p in self.parts:
+            p.close()

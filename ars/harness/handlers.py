@@ -83,7 +83,7 @@ def inspect_visual(st: State, a: dict) -> Result:
         return blocked(f"crop {box} needs x0 < x1 and y0 < y1 (normalised [x0, y0, x1, y1])")
     mode = a.get("mode", "tile")
     frames = sample_frames(start, end, n)
-    pixels = media.crop(st.trajectory.frames_at(frames), tuple(box) if box else None)
+    pixels = media.crop(st.frames.frames_at(frames), tuple(box) if box else None)
     images = (
         [media.tile(pixels, frames, s.tile_max_side)]
         if mode == "tile"

@@ -11,6 +11,8 @@ import math
 
 import numpy as np
 
+from ars.harness.labels import paste_label
+
 
 def crop(frames: np.ndarray, box: tuple[float, float, float, float] | None) -> np.ndarray:
     """``frames`` (N, H, W, 3) cut to the normalised box (x0, y0, x1, y1); at least one pixel each way."""
@@ -33,17 +35,6 @@ def _resize(img: np.ndarray, scale: float) -> np.ndarray:
     return np.asarray(Image.fromarray(img).resize(size, Image.BILINEAR))
 
 
-def _label(img: np.ndarray, text: str) -> np.ndarray:
-    from PIL import Image, ImageDraw
-
-    im = Image.fromarray(img)
-    d = ImageDraw.Draw(im)
-    box = d.textbbox((0, 0), text)
-    d.rectangle((0, 0, box[2] + 3, box[3] + 3), fill=(0, 0, 0))
-    d.text((2, 1), text, fill=(255, 255, 0))
-    return np.asarray(im)
-
-
 def tile(frames: np.ndarray, indices: list[int], max_side: int) -> np.ndarray:
     """One (rows*h, cols*w, 3) uint8 image of the frames in a near-square grid, labelled "f<index>"."""
     n = len(frames)
@@ -51,12 +42,15 @@ def tile(frames: np.ndarray, indices: list[int], max_side: int) -> np.ndarray:
     rows = math.ceil(n / cols)
     h, w = frames.shape[1:3]
     scale = min(1.0, max_side / max(rows * h, cols * w))
-    cells = [_label(_resize(f, scale), f"f{i}") for f, i in zip(frames, indices, strict=True)]
-    ch, cw = cells[0].shape[:2]
+    cells = (_resize(f, scale) for f in frames)
+    first = next(cells)
+    ch, cw = first.shape[:2]
     out = np.zeros((rows * ch, cols * cw, 3), dtype=np.uint8)
-    for k, cell in enumerate(cells):
+    for k, (cell, i) in enumerate(zip((first, *cells), indices, strict=True)):
         r, c = divmod(k, cols)
-        out[r * ch : (r + 1) * ch, c * cw : (c + 1) * cw] = cell
+        view = out[r * ch : (r + 1) * ch, c * cw : (c + 1) * cw]
+        view[...] = cell
+        paste_label(view, f"f{i}")
     return out
 
 
@@ -64,4 +58,9 @@ def clip(frames: np.ndarray, indices: list[int], max_side: int) -> list[np.ndarr
     """The frames, each labelled and scaled to at most ``max_side`` pixels on its longer side."""
     h, w = frames.shape[1:3]
     scale = min(1.0, max_side / max(h, w))
-    return [_label(_resize(f, scale), f"f{i}") for f, i in zip(frames, indices, strict=True)]
+    out = []
+    for f, i in zip(frames, indices, strict=True):
+        img = np.array(_resize(f, scale))  # a copy: the caller's frames (maybe cached) stay untouched
+        paste_label(img, f"f{i}")
+        out.append(img)
+    return out

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import InitVar, dataclass, field
 from typing import Any
 
 from ars.data.trajectory import Trajectory
 from ars.harness.evidence import EvidenceLog
+from ars.harness.frame_cache import FrameCache
 from ars.harness.progress import ProgressCurve
 from ars.harness.settings import HarnessSettings
 from ars.harness.timeline import Timeline
@@ -50,6 +51,11 @@ class State:
     needs_review: bool = False
     turns: dict[str, int] = field(default_factory=dict)
     failed: str | None = None
+    frame_cache: InitVar[FrameCache | None] = None
+    frames: FrameCache = field(init=False)  # decoded frames kept between calls (given, or default-sized)
+
+    def __post_init__(self, frame_cache: FrameCache | None) -> None:
+        self.frames = frame_cache if frame_cache is not None else FrameCache(self.trajectory.frames_at)
 
     @property
     def last_frame(self) -> int:

@@ -69,6 +69,10 @@ def test_features_are_per_frame_arrays(tiny_data):
     assert t.feature("privileged.object_pos").shape == (30, 3)
     with pytest.raises(TrajectoryError, match="no per-frame feature 'nope'"):
         t.feature("nope")
+    second = cat.open(cat.keys()[3])  # rows 30..55 of the rollouts dataset: its own rows, in order
+    state = second.feature("observation.state")
+    assert state.dtype == np.float64 and np.array_equal(state, np.repeat(np.arange(26.0)[:, None], 9, 1))
+    assert second.feature("next.success").shape == (26, 1)
 
 
 def test_outcome_from_episode_table_and_source_column(tiny_data, rollouts_copy):
