@@ -119,7 +119,8 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     if rows:  # what was scored stays readable even when the run stops below min_completion
         prog = pd.concat(rows, ignore_index=True)
         atomic.write_parquet(out / "progress.parquet", prog, {"points_scale": str(scale)} if scale else None)
-    require_completion(scores, to_score, c.min_completion)
+    if c.scorer.name != "none":  # vanilla and expert_only score nothing: there is no completion to check
+        require_completion(scores, to_score, c.min_completion)
     sel = select(
         curves, rule, demo_episodes=unscored_demos, failed_episodes=failed, unscored_rollouts=unscored_roll
     )

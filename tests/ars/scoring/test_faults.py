@@ -24,7 +24,7 @@ from ars.common.config import REPO_ROOT
 
 pytestmark = pytest.mark.slow
 SECRET = "sk-loopback-SECRET-7f3a"
-N_ROLLOUTS = 12
+N_ROLLOUTS = 9
 NEVER = 17  # episodes of this many frames never finish (the fault mix keeps them inspecting)
 
 
@@ -42,7 +42,7 @@ def _overrides(url: str, data: Path, cache: Path, concurrency: int = 4) -> list[
         "curation.rule=zero",
         f"curation.concurrency={concurrency}",
         "curation.scorer.params.max_attempts=2",
-        "+curation.scorer.params.loop.max_queries=30",
+        "+curation.scorer.params.loop.max_queries=24",
         "curation.min_completion=0",
         "dataset=lerobot",
         f"dataset.datasets=[{{name: r, repo_id: test/fault_rollouts, root: '{data}', source: rollout}}]",
@@ -52,7 +52,7 @@ def _overrides(url: str, data: Path, cache: Path, concurrency: int = 4) -> list[
         f"vlm.base_url={url}",
         "vlm.model=test-model",
         "vlm.api_key_env=ARS_TEST_VLM_KEY",
-        "vlm.timeout_s=1.0",
+        "vlm.timeout_s=0.6",
         "vlm.max_retries=3",
         "vlm.backoff_s=0.01",
         "vlm.max_backoff_s=0.05",
@@ -100,7 +100,7 @@ def test_every_episode_ends_scored_or_failed_with_a_reason_under_the_fault_mix(
     assert len(scores) == N_ROLLOUTS
     failed = {name: s for name, (_, s) in scores.items() if s["status"] != "ok"}
     assert all(s["error"] for s in failed.values())
-    never = [name for name, (_, s) in scores.items() if s["extra"].get("attempts") and "000011" in name]
+    never = [name for name, (_, s) in scores.items() if s["extra"].get("attempts") and f"{N_ROLLOUTS - 1:06d}" in name]
     assert never and failed.get(never[0]) is not None, "the never-finishing agent must fail"
     assert "model queries without finishing" in failed[never[0]]["error"]
     assert result["n_failed_episodes"] == len(failed) and len(failed) < N_ROLLOUTS

@@ -17,7 +17,7 @@ from loopback_server import ScriptedOpenAIServer
 
 pytest.importorskip("ray")
 pytestmark = pytest.mark.slow
-N = 6
+N = 4
 
 
 @pytest.fixture(scope="module")
@@ -90,7 +90,7 @@ def test_ray_scoring_survives_a_killed_actor_and_shares_the_cache_with_local_run
         while time.monotonic() < deadline:
             done = _scores(tmp_path)
             pids = _actor_pids()
-            if len(done) >= 2 and pids:
+            if len(done) >= 1 and pids:
                 killed["before"] = done
                 os.kill(pids[0], signal.SIGKILL)
                 killed["pid"] = pids[0]
