@@ -39,19 +39,17 @@ class SharedHealth:
         self._asked = 0.0
 
     def _refresh(self) -> None:
-        import ray
-
+        """Take the board's answer when it has come (never waits), and ask again every ``refresh_s``."""
         if self._pending is not None:
-            ready, _ = ray.wait([self._pending], timeout=0)
-            if not ready:
+            if not self._pending.done():
                 return
             try:
-                self.mirror.merge(ray.get(ready[0]))
-            except ray.exceptions.RayError:
-                pass  # the board is being restarted; ask again later
+                self.mirror.merge(self._pending.result())
+            except Exception:  # noqa: BLE001 - the board is being restarted; ask again later
+                pass
             self._pending = None
         if time.monotonic() - self._asked >= self.refresh_s:
-            self._pending = self.board.opened.remote()
+            self._pending = self.board.opened.remote().future()  # a concurrent.futures.Future
             self._asked = time.monotonic()
 
     def is_open(self, url: str) -> bool:

@@ -43,12 +43,19 @@ def test_a_down_endpoint_stops_the_run_before_any_episode_naming_it(tiny_data, t
         ({"api_key": "right-key"}, r"HTTP 401.*export it in the variable named by vlm.api_key_env"),
     ],
 )
-def test_a_wrong_model_or_a_missing_key_stops_the_run_with_the_fix(tiny_data, tmp_path, server_kw, expected):
-    with ScriptedOpenAIServer(default=completion("ok"), **server_kw) as server:
-        with pytest.raises(EndpointCheckFailed, match=expected):
-            curate_on_fixture(tiny_data, tmp_path, _endpoint(server.url))
-        assert server.chat_bodies == [] or "api_key" in server_kw
-    assert _cached(tmp_path) == []
+def test_a_wrong_model_or_a_missing_key_fails_the_quick_check_with_the_fix(server_kw, expected):
+    import asyncio
+    import re
+
+    from ars.vlm.config import VLMConfig
+    from ars.vlm.preflight import quick_checks
+
+    with ScriptedOpenAIServer(default=completion("ok"), **server_kw) as server, ScriptedOpenAIServer() as up:
+        configs = [VLMConfig(model="test-model", base_url=u) for u in (server.url, up.url)]
+        bad, good = asyncio.run(quick_checks(configs))
+        assert server.chat_bodies == [] or "api_key" in server_kw  # a wrong model gets no completion
+    assert bad.status == "FAIL" and re.search(expected, f"{bad.detail} -> {bad.fix}"), bad
+    assert good.status == "FAIL" and "script exhausted" in good.detail  # each endpoint is checked on its own
 
 
 def test_the_score_command_exits_2_with_the_named_error(tiny_data, tmp_path, capsys):

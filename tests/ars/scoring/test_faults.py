@@ -100,7 +100,11 @@ def test_every_episode_ends_scored_or_failed_with_a_reason_under_the_fault_mix(
     assert len(scores) == N_ROLLOUTS
     failed = {name: s for name, (_, s) in scores.items() if s["status"] != "ok"}
     assert all(s["error"] for s in failed.values())
-    never = [name for name, (_, s) in scores.items() if s["extra"].get("attempts") and f"{N_ROLLOUTS - 1:06d}" in name]
+    never = [
+        name
+        for name, (_, s) in scores.items()
+        if s["extra"].get("attempts") and f"{N_ROLLOUTS - 1:06d}" in name
+    ]
     assert never and failed.get(never[0]) is not None, "the never-finishing agent must fail"
     assert "model queries without finishing" in failed[never[0]]["error"]
     assert result["n_failed_episodes"] == len(failed) and len(failed) < N_ROLLOUTS
