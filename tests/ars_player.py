@@ -14,12 +14,13 @@ and agents that never finish (episodes of ``never_finish_frames`` frames keep in
 
 from __future__ import annotations
 
-import json
 import re
 import threading
 from typing import Any
 
 from loopback_server import Scripted, completion, error, request_text
+
+from ars.agent.loop import tool_result_data
 
 _FRAMES = re.compile(r"Video: (\d+) frames \(0\.\.(\d+)\)")
 
@@ -52,13 +53,7 @@ def _calls_and_results(after: list[dict]) -> tuple[list[str], list[dict]]:
         if m.get("role") == "assistant":
             made += [c["function"]["name"] for c in m.get("tool_calls") or []]
         elif m.get("role") == "tool":
-            for line in _text(m.get("content")).splitlines()[1:]:
-                try:
-                    data = json.loads(line)
-                except json.JSONDecodeError:
-                    continue
-                if isinstance(data, dict):
-                    results.append(data)
+            results += tool_result_data(m)
     return made, results
 
 

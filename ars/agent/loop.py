@@ -81,6 +81,23 @@ def _tool_text(result: dict) -> str:
     return text + ("\n" + json.dumps(data, default=str) if data else "")
 
 
+def tool_result_data(message: dict) -> list[dict]:
+    """The data dicts a tool message carries: the JSON lines after its first line (``_tool_text``'s
+    layout), read back by scripted test doubles that play the workflow. Text parts only; images skipped."""
+    content = message.get("content")
+    if not isinstance(content, str):
+        content = "\n".join(p.get("text", "") for p in content or [] if p.get("type") == "text")
+    out = []
+    for line in content.splitlines()[1:]:
+        try:
+            data = json.loads(line)
+        except json.JSONDecodeError:
+            continue
+        if isinstance(data, dict):
+            out.append(data)
+    return out
+
+
 async def run_session(session: Session, client: Any, settings: LoopSettings | None = None) -> EpisodeScore:
     """Drive ``session`` to completion (or failure) with ``client``; the score carries usage and trace."""
     s = settings or LoopSettings()

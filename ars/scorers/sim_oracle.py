@@ -156,21 +156,12 @@ class SimOracleClient:
 
 def _last_results(messages: list[dict]) -> list[dict]:
     """Data dicts of the tool messages after the last assistant turn (the JSON line after the message)."""
-    out = []
+    from ars.agent.loop import tool_result_data
+
+    out: list[dict] = []
     for m in reversed(messages):
         if m.get("role") == "assistant":
             break
-        if m.get("role") != "tool":
-            continue
-        content = m["content"]
-        if not isinstance(content, str):
-            content = " ".join(p.get("text", "") for p in content if p.get("type") == "text")
-        text = content
-        for line in text.splitlines()[1:]:
-            try:
-                data = json.loads(line)
-            except json.JSONDecodeError:
-                continue
-            if isinstance(data, dict):
-                out.append(data)
-    return list(reversed(out))
+        if m.get("role") == "tool":
+            out = tool_result_data(m) + out
+    return out
