@@ -97,10 +97,6 @@ class Leases:
                 continue
         return os.open(p, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
 
-    def held_by_other(self, dataset: str, local_index: int) -> bool:
-        p = self.path(dataset, local_index)
-        return p.exists() and not self.stale(p) and self._owner_of(p) != self.owner
-
     def renew(self) -> None:
         """Heartbeat: mark every held lease as alive now."""
         for p in list(self.held):

@@ -96,18 +96,20 @@ class ScoringActor:
 
 
 def score_on_ray(
-    cfg: Any, keys: list[EpisodeKey], trajs: dict[EpisodeKey, Trajectory], scorer: Any, cache: Any
+    cfg: Any,
+    keys: list[EpisodeKey],
+    left: list[EpisodeKey],
+    trajs: dict[EpisodeKey, Trajectory],
+    scorer: Any,
+    cache: Any,
 ) -> dict[EpisodeKey, EpisodeScore]:
-    """Scores for ``keys`` (index order), the unfinished ones scored on Ray actors; raises
+    """Scores for ``keys`` (index order), those in ``left`` (not final in the cache: the caller has just
+    read it) scored on Ray actors; raises
     ``ScoringStopped`` when every endpoint went out of rotation, ``TrajectoryError`` for bad data."""
     from ars.common.ray_cluster import connect
-    from ars.scoring.batch import is_final
     from ars.scoring.ray_health import HealthBoard
-    from ars.scoring.run_config import batch_settings
 
     ray = connect(cfg.ray)
-    settings = batch_settings(cfg)
-    left = [k for k in keys if (c := cache.get(trajs[k])) is None or not is_final(c, settings)]
     n = min(cfg.ray.scoring.actors, len(left))
     endpoints = getattr(scorer, "endpoints", None)
     run = uuid.uuid4().hex[:8]

@@ -124,7 +124,7 @@ def score_configured(cfg: Any, keys: list, open_episode: Any, scorer: Any, cache
     if cfg.curation.executor == "ray" and left:
         from ars.scoring.ray_executor import score_on_ray
 
-        return score_on_ray(cfg, keys, trajs, scorer, cache)
+        return score_on_ray(cfg, keys, left, trajs, scorer, cache)
     import asyncio
 
     return asyncio.run(ascore_episodes(keys, trajs, scorer, cache, settings))
