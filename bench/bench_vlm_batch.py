@@ -5,10 +5,14 @@ chat request, a stand-in for generation time, and answers a canned ``"ok"``. It 
 process, so its work is not charged to the client's interpreter. Two measurements, each printed beside
 its target:
 
-1. Throughput. For concurrency 1, 8, 64 and 256, ``waves x concurrency`` requests (20 waves by default)
-   go through one ``VLMClient`` with ``cfg.concurrency`` = that level; each carries one 256x256 PNG
-   (random pixels, encoded once per level, ~263 kB as a data URL). Achieved requests/s is compared with
-   the latency-bound ideal ``concurrency / latency``. Target: >= 90 % of the ideal at 64 and 256.
+1. Throughput. For concurrency 1, 8, 64 and 256, one ``VLMClient`` with ``cfg.concurrency`` = that
+   level serves that many agents, each sending ``waves`` requests one after the other (the next when
+   the previous answer is in, as an ARS episode does); each request carries one 256x256 PNG (random
+   pixels, encoded once per level, ~263 kB as a data URL). One untimed warm-up wave opens the
+   connections first (its seconds are printed). Achieved requests/s is compared with the latency-bound
+   ideal ``concurrency / latency``. Target: >= 90 % of the ideal at 64 and 256, in steady state.
+   ``--driver queued`` instead queues all ``waves x concurrency`` requests at once behind the client's
+   semaphore (the driver of earlier versions; every body is built before the first answer is in).
    Beside each figure: client CPU per request and the share of one core it used, the server's CPU, the
    TCP connections the server accepted and the most requests it saw in flight, so a miss can be placed.
 2. Memory. ``score_episodes`` scores 2,000 synthetic trajectories (no video: frames come from a pool
@@ -28,12 +32,13 @@ the first wave's set-up (64 TCP connects, 64 server threads started) weighs on h
 the server's sleeping threads and request parsing shared the client's GIL on 2 cores. ``--server
 threading`` still runs that server, now in its own process, for comparison.
 
-What binds now: the client's CPU. Each request costs the shipped client about 4.5-7 ms of one core on
-the 2-core development machine (JSON-escaping the ~263 kB data URL, openai's per-request transform of
-the params, httpx's pool bookkeeping, which grows with the number of connections), so one process
-tops out near 140-220 requests/s: enough for concurrency 64 at 1 s latency, not for 256. The line under
-each level prints that cost and the cap it implies; ``--patched-client`` measures a recommended change
-(a monkeypatch, clearly labelled; see ``patch_client``).
+The client, before and after (concurrency 256, 2 cores): the shipped client cost 5.7-7 ms of one core per
+request and topped out near 140-220 requests/s (53-63 % of the ideal). Its time went to openai's default
+httpx pool (at most 100 idle keep-alive connections, so above that every wave closed and reopened the
+surplus; its bookkeeping scans every connection on each event), the SDK's per-request walk of the
+params, and ``json.dumps`` escaping each ~263 kB data URL (~1 ms). ``ars.vlm.client`` now runs on
+openai's aiohttp transport with a pool sized to ``vlm.concurrency``, posts the body itself, and splices
+the images into the JSON unescaped (``ars.vlm.request_body``): about 2.8-3.3 ms per request.
 
 No asserts; prints PASS/FAIL verdicts. Run (3-4 minutes at the defaults):
   .venv/bin/python bench/bench_vlm_batch.py [--latency 1.0] [--waves 20] [--episodes 2000]
@@ -76,82 +81,37 @@ TARGET_LEVELS = (64, 256)
 MIB = 2**20
 
 
-# ------------------------------------------------------------- MONKEYPATCH (bench only, --patched-client)
-
-
-def patch_client(client: VLMClient, transport: str = "aiohttp") -> VLMClient:
-    """MONKEYPATCH, bench only: what ``--patched-client`` measures; NOT the shipped ars/vlm/client.py.
-
-    Mirrors the change recommended for ``VLMClient`` (see the report that came with this script):
-
-    1. An HTTP pool sized to ``cfg.concurrency`` (openai's default keeps only 100 idle keep-alive
-       connections, so above that every wave closes and reopens the surplus). ``transport="aiohttp"``
-       also moves it onto openai's aiohttp transport (``openai.DefaultAioHttpClient``; aiohttp is already
-       installed here, pulled in by ``datasets`` -> ``fsspec[http]``): the default httpx pool scans all
-       its connections on every request event, which costs more the higher the concurrency.
-    2. Chat requests sent with ``AsyncOpenAI.post`` instead of ``chat.completions.create``: skips the
-       SDK's per-request walk of the params against their TypedDicts (an identity transform for the
-       plain dicts VLMClient sends); ``extra_body`` is merged into the body, as ``create`` does.
-    3. aiohttp only: openai's vendored aiohttp transport reports a refused connection as a connect
-       *timeout*; it is turned back into a connection error so the client's message stays right.
-    """
-    import openai
-    from openai.types.chat import ChatCompletion
-
-    if transport not in ("httpx", "aiohttp"):
-        raise ValueError(f"transport {transport!r} is unknown; use httpx or aiohttp")
-    cfg, old = client.cfg, client._oa
-    limits = type(openai.DEFAULT_CONNECTION_LIMITS)(
-        max_connections=max(1000, cfg.concurrency), max_keepalive_connections=cfg.concurrency
-    )
-    http_cls = openai.DefaultAioHttpClient if transport == "aiohttp" else openai.DefaultAsyncHttpxClient
-    oa = openai.AsyncOpenAI(
-        base_url=cfg.base_url,
-        api_key=old.api_key,
-        timeout=cfg.timeout_s,
-        max_retries=0,
-        http_client=http_cls(limits=limits, timeout=cfg.timeout_s),
-    )
-
-    async def create(**kw: Any) -> Any:
-        extra = kw.pop("extra_body", None) or {}
-        try:
-            return await oa.post("/chat/completions", body={**kw, **extra}, cast_to=ChatCompletion)
-        except openai.APITimeoutError as e:
-            root = _root_cause(e)
-            if isinstance(root, OSError) and not isinstance(root, TimeoutError):
-                raise openai.APIConnectionError(request=e.request) from root
-            raise
-
-    oa.chat.completions.create = create  # the instance attribute shadows the SDK method
-    client._oa = oa  # ``old`` owns no connection yet; it is dropped unused
-    return client
-
-
-def _root_cause(e: BaseException) -> BaseException:
-    while e.__cause__ is not None:
-        e = e.__cause__
-    return e
-
-
-def _make_client(cfg: VLMConfig, patched: str | None) -> VLMClient:
-    client = VLMClient(cfg)
-    return patch_client(client, patched) if patched else client
-
-
 # --------------------------------------------------------------------------------------- throughput
 
 
-async def _burst(url: str, concurrency: int, n: int, patched: str | None) -> tuple[float, float]:
+async def _burst(url: str, concurrency: int, n: int, driver: str = "agents") -> tuple[float, float, float]:
+    """(seconds, client CPU seconds) of ``n`` requests in steady state, and the warm-up wave's seconds.
+
+    The warm-up wave (``concurrency`` requests, untimed in the figures) opens the keep-alive connections:
+    opening 256 at once costs the first wave 1-2 s on this machine, a one-off per client process that
+    is not the steady state the target is about; its time is printed beside the figures.
+    """
     cfg = VLMConfig(model="test-model", base_url=url, concurrency=concurrency, max_retries=0)
     frame = np.random.default_rng(0).integers(0, 256, (256, 256, 3), dtype=np.uint8)
-    async with _make_client(cfg, patched) as client:
+    async with VLMClient(cfg) as client:
         messages = [
             {"role": "user", "content": [{"type": "text", "text": "frame"}, client.image_part(frame)]}
         ]
+        t0 = time.perf_counter()
+        await asyncio.gather(*(client.chat(messages, agent="warm-up") for _ in range(concurrency)))
+        warm = time.perf_counter() - t0
         t0, cpu0 = time.perf_counter(), time.process_time()  # client set-up and image encoding left out
-        await asyncio.gather(*(client.chat(messages, agent="bench") for _ in range(n)))
-        return time.perf_counter() - t0, time.process_time() - cpu0
+        if driver == "agents":
+            await asyncio.gather(*(_agent(client, messages, n // concurrency) for _ in range(concurrency)))
+        else:  # "queued": all n requests at once, queued behind the client's concurrency semaphore
+            await asyncio.gather(*(client.chat(messages, agent="bench") for _ in range(n)))
+        return time.perf_counter() - t0, time.process_time() - cpu0, warm
+
+
+async def _agent(client: VLMClient, messages: list[dict[str, Any]], turns: int) -> None:
+    """One episode's agent: ``turns`` requests, each sent when the previous answer is in (as ARS does)."""
+    for _ in range(turns):
+        await client.chat(messages, agent="bench")
 
 
 def _busy_cores() -> tuple[float, float]:
@@ -162,13 +122,13 @@ def _busy_cores() -> tuple[float, float]:
 
 
 def _throughput_level(
-    server: LoopbackProcess, concurrency: int, waves: int, latency: float, patched: str | None
+    server: LoopbackProcess, concurrency: int, waves: int, latency: float, driver: str
 ) -> bool | None:
     n = waves * concurrency
     server_proc = psutil.Process(server.pid)
     server.reset()
     scpu0, (busy0, _) = sum(server_proc.cpu_times()[:2]), _busy_cores()
-    seconds, cpu = asyncio.run(_burst(server.url, concurrency, n, patched))
+    seconds, cpu, warm = asyncio.run(_burst(server.url, concurrency, n, driver))
     scpu = sum(server_proc.cpu_times()[:2]) - scpu0
     others = (_busy_cores()[0] - busy0 - cpu - scpu) / seconds  # cores used by everything else
     st = server.stats()
@@ -182,11 +142,13 @@ def _throughput_level(
         target = "(reference, no target)"
     print(
         f"concurrency {concurrency:>3}: {n:>5} requests ({waves} waves) in {seconds:6.2f} s = "
-        f"{achieved:7.2f} req/s = {frac:6.1%} of ideal {ideal:.1f} {target}"
+        f"{achieved:7.2f} req/s = {frac:6.1%} of ideal {ideal:.1f} {target}; after an untimed "
+        f"warm-up wave ({concurrency} requests, connections opened) of {warm:.2f} s"
     )
     print(
         f"    client CPU {cpu / n * 1e3:5.2f} ms/request ({cpu / seconds:5.1%} of one core; one free core "
-        f"would cap it at {n / cpu:6.1f} req/s); server CPU {scpu / seconds:5.1%} of one core; other "
+        f"would cap it at {n / cpu:6.1f} req/s); server CPU {scpu / seconds:5.1%} of one core "
+        f"(warm-up included, as in the server's counts); other "
         f"processes {others:4.2f} of {psutil.cpu_count()} cores; server: {st.get('requests')} answered, "
         f"{st.get('images', '?')} images, {st.get('connections', '?')} connections accepted, "
         f"at most {st.get('max_in_flight')} in flight"
@@ -194,13 +156,11 @@ def _throughput_level(
     return verdict
 
 
-def _profile_level(
-    server: LoopbackProcess, concurrency: int, waves: int, patched: str | None, top: int = 30
-) -> None:
+def _profile_level(server: LoopbackProcess, concurrency: int, waves: int, top: int = 30) -> None:
     n = waves * concurrency
     prof = cProfile.Profile()
     prof.enable()
-    seconds, _ = asyncio.run(_burst(server.url, concurrency, n, patched))
+    seconds, _, _ = asyncio.run(_burst(server.url, concurrency, n))
     prof.disable()
     print(f"PROFILE concurrency {concurrency}: {n} requests in {seconds:.2f} s under cProfile (slowed)")
     for key in ("tottime", "cumulative"):
@@ -253,8 +213,8 @@ class SyntheticScorer:
     name = "synthetic_bench_double"
     version = "0"
 
-    def __init__(self, cfg: VLMConfig, total: int, on_mark: Any, patched: str | None = None) -> None:
-        self.cfg, self.total, self.on_mark, self.patched = cfg, total, on_mark, patched
+    def __init__(self, cfg: VLMConfig, total: int, on_mark: Any) -> None:
+        self.cfg, self.total, self.on_mark = cfg, total, on_mark
         self.client: VLMClient | None = None
         self.done = self.requests = 0
         self.marks = {int(total * q / 4): q * 25 for q in range(1, 5)}
@@ -264,7 +224,7 @@ class SyntheticScorer:
 
     async def ascore(self, traj: Trajectory) -> EpisodeScore:
         if self.client is None:  # made on the batch's event loop
-            self.client = _make_client(self.cfg, self.patched)
+            self.client = VLMClient(self.cfg)
         k = 1 + traj.key.index % 3
         frames = sorted({round(traj.last_frame * (j + 1) / (k + 1)) for j in range(k)})
         for f in frames:
@@ -294,7 +254,7 @@ def _vm_hwm() -> int | None:
     return None
 
 
-def _memory_child(url: str, episodes: int, concurrency: int, patched: str | None, out: Any) -> None:
+def _memory_child(url: str, episodes: int, concurrency: int, out: Any) -> None:
     """Body of the spawned process: score the episodes, sampling this process's RSS."""
     proc = psutil.Process()
     samples: list[int] = []
@@ -308,9 +268,7 @@ def _memory_child(url: str, episodes: int, concurrency: int, patched: str | None
     pool = _frame_pool()
     trajs = _trajectories(episodes, pool)
     cfg = VLMConfig(model="test-model", base_url=url, concurrency=concurrency, max_retries=0)
-    scorer = SyntheticScorer(
-        cfg, episodes, lambda pct: marks.__setitem__(pct, proc.memory_info().rss), patched
-    )
+    scorer = SyntheticScorer(cfg, episodes, lambda pct: marks.__setitem__(pct, proc.memory_info().rss))
     start_rss = proc.memory_info().rss
     thread = threading.Thread(target=sampler, daemon=True)
     thread.start()
@@ -341,10 +299,10 @@ def _memory_child(url: str, episodes: int, concurrency: int, patched: str | None
     )
 
 
-def _memory(url: str, episodes: int, concurrency: int, latency: float, patched: str | None) -> bool:
+def _memory(url: str, episodes: int, concurrency: int, latency: float) -> bool:
     ctx = mp.get_context("spawn")
     q = ctx.Queue()
-    p = ctx.Process(target=_memory_child, args=(url, episodes, concurrency, patched, q))
+    p = ctx.Process(target=_memory_child, args=(url, episodes, concurrency, q))
     p.start()
     r = q.get()
     p.join()
@@ -392,14 +350,14 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=2000, help="trajectories for the memory run (0: skip)")
     ap.add_argument("--episode-concurrency", type=int, default=64, help="episodes (and requests) in flight")
     ap.add_argument("--server", choices=("asyncio", "threading"), default="asyncio")
-    ap.add_argument("--profile", type=int, default=None, help="only cProfile the client at this concurrency")
     ap.add_argument(
-        "--patched-client",
-        choices=("httpx", "aiohttp"),
-        default=None,
-        help="MONKEYPATCH the client as recommended, on this transport (bench only; see patch_client); "
-        "the figures are then NOT those of the shipped ars/vlm/client.py",
+        "--driver",
+        choices=("agents", "queued"),
+        default="agents",
+        help="agents: `concurrency` agents, each sending its next request when its answer is in (how "
+        "ARS episodes query); queued: all requests at once behind the client's semaphore (the old driver)",
     )
+    ap.add_argument("--profile", type=int, default=None, help="only cProfile the client at this concurrency")
     args = ap.parse_args()
     levels = [int(x) for x in args.levels.split(",") if x]
 
@@ -407,26 +365,16 @@ def main() -> None:
         print(
             f"server: loopback TEST DOUBLE (not a model), {args.server} kind, in its own process "
             f"(pid {server.pid}); simulated model latency {args.latency:g} s per request; "
-            f"one 256x256 PNG per request; {psutil.cpu_count()} CPUs"
+            f"one 256x256 PNG per request; {psutil.cpu_count()} CPUs; driver: {args.driver}"
         )
-        if args.patched_client:
-            print(
-                f"client: MONKEYPATCHED as recommended ({args.patched_client} transport; bench only), "
-                "NOT the shipped ars/vlm/client.py"
-            )
-        else:
-            print("client: ars.vlm.client.VLMClient as shipped")
+        print("client: ars.vlm.client.VLMClient as shipped")
         if args.profile is not None:
-            _profile_level(server, args.profile, args.waves, args.patched_client)
+            _profile_level(server, args.profile, args.waves)
             return
-        verdicts = [
-            _throughput_level(server, c, args.waves, args.latency, args.patched_client) for c in levels
-        ]
+        verdicts = [_throughput_level(server, c, args.waves, args.latency, args.driver) for c in levels]
         flat = None
         if args.episodes:
-            flat = _memory(
-                server.url, args.episodes, args.episode_concurrency, args.latency, args.patched_client
-            )
+            flat = _memory(server.url, args.episodes, args.episode_concurrency, args.latency)
     checks = [v for v in verdicts if v is not None] + ([flat] if flat is not None else [])
     waves_ok = args.waves >= 20
     print(

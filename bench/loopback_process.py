@@ -132,7 +132,7 @@ async def _serve_asyncio(latency_s: float, stats: _Stats, ready: threading.Event
         finally:
             writer.close()
 
-    server = await asyncio.start_server(handle, "127.0.0.1", 0, backlog=4096)
+    server = await asyncio.start_server(handle, "127.0.0.1", 0, backlog=4096, limit=2**22)
     out["url"] = f"http://127.0.0.1:{server.sockets[0].getsockname()[1]}/v1"
     ready.set()
     async with server:

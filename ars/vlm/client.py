@@ -24,6 +24,7 @@ from collections.abc import Awaitable, Callable, Sequence
 from typing import Any, TypeVar
 
 import openai
+from openai.types.chat import ChatCompletion
 
 from ars.vlm.config import VLMConfig
 from ars.vlm.errors import EndpointOutOfRotation, VLMRequestError, VLMResponseError, VLMUnavailable
@@ -38,6 +39,7 @@ from ars.vlm.reply import (
     reasoning_of,
     split_inline_reasoning,
 )
+from ars.vlm.request_body import encode_body
 from ars.vlm.tokens import count_message_tokens, get_family, text_tokens
 from ars.vlm.usage import UsageMeter
 
@@ -74,7 +76,11 @@ class VLMClient:
             )
             key = "EMPTY"
         self._oa = openai.AsyncOpenAI(
-            base_url=cfg.base_url, api_key=key, timeout=cfg.timeout_s, max_retries=0
+            base_url=cfg.base_url,
+            api_key=key,
+            timeout=cfg.timeout_s,
+            max_retries=0,
+            http_client=_http_client(cfg),
         )
         self._sleep: Sleep = sleep or asyncio.sleep
         self._rng = rng or random.Random(cfg.seed if cfg.seed is not None else 0)
@@ -113,11 +119,17 @@ class VLMClient:
             kwargs["top_logprobs"] = int(top_logprobs)
         if temperature is not None:
             kwargs["temperature"] = float(temperature)
+        # post(), not chat.completions.create(): create() walks every request's params against the SDK's
+        # TypedDicts (~1 ms for one image), an identity transform for the plain dicts sent here; the body
+        # is serialised here, with its images spliced in rather than escaped (ars.vlm.request_body)
+        extra = kwargs.pop("extra_body", None) or {}
+        body = encode_body({**kwargs, **extra})
         self._meter.reserve(estimate, agent)
         start = time.perf_counter()
         try:
             resp, attempts = await self._with_retries(
-                lambda: self._oa.chat.completions.create(**kwargs), "POST /chat/completions"
+                lambda: self._oa.post("/chat/completions", body=body, cast_to=ChatCompletion),
+                "POST /chat/completions",
             )
         finally:
             self._meter.release(estimate)
@@ -252,8 +264,13 @@ class VLMClient:
                 last = f"HTTP {e.status_code}: {server_message(e)}"
                 if e.status_code == 503:  # overloaded or starting: the server may say when to come back
                     delay = retry_after_s(e)
-            except openai.APITimeoutError:
-                last = f"no answer within timeout_s={self.cfg.timeout_s} s"
+            except openai.APITimeoutError as e:
+                root = _root_cause(e)
+                if isinstance(root, OSError) and not isinstance(root, TimeoutError):
+                    # openai's aiohttp transport reports a refused connection as a connect timeout
+                    last = f"connection failed: {type(root).__name__}: {root}"
+                else:
+                    last = f"no answer within timeout_s={self.cfg.timeout_s} s"
             except openai.APIConnectionError as e:
                 cause = e.__cause__ or e
                 last = f"connection failed: {type(cause).__name__}: {cause}"
@@ -322,6 +339,29 @@ class VLMClient:
             extra={"model": getattr(resp, "model", None), "id": getattr(resp, "id", None)},
             logprobs=parse_logprobs(getattr(choice, "logprobs", None)),
         )
+
+
+def _http_client(cfg: VLMConfig) -> Any:
+    """The HTTP client under the SDK: a pool sized to ``cfg.concurrency`` on openai's aiohttp transport.
+
+    openai's default httpx pool keeps at most 100 idle keep-alive connections (above that, every wave of
+    requests closes and reopens the surplus) and scans all its connections on each request event, which
+    made a 256-way batch CPU-bound in the client (bench/bench_vlm_batch.py). Falls back to httpx with the
+    same limits when openai is older or installed without its ``aiohttp`` extra.
+    """
+    limits = type(openai.DEFAULT_CONNECTION_LIMITS)(
+        max_connections=max(1000, cfg.concurrency), max_keepalive_connections=cfg.concurrency
+    )
+    try:
+        return openai.DefaultAioHttpClient(limits=limits, timeout=cfg.timeout_s)
+    except (AttributeError, RuntimeError):  # no DefaultAioHttpClient, or its aiohttp extra is missing
+        return openai.DefaultAsyncHttpxClient(limits=limits, timeout=cfg.timeout_s)
+
+
+def _root_cause(e: BaseException) -> BaseException:
+    while e.__cause__ is not None:
+        e = e.__cause__
+    return e
 
 
 def server_message(e: openai.APIStatusError) -> str:

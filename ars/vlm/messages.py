@@ -14,6 +14,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ars.vlm.request_body import DataURL
+
 if TYPE_CHECKING:
     from ars.vlm.reply import Reply
 
@@ -37,7 +39,7 @@ def encode_image(image: np.ndarray, fmt: str = "png", quality: int = 90) -> str:
         pil.save(buf, format="PNG")
     else:
         pil.save(buf, format="JPEG", quality=int(quality))
-    return f"data:image/{fmt};base64,{base64.b64encode(buf.getvalue()).decode('ascii')}"
+    return DataURL(f"data:image/{fmt};base64,{base64.b64encode(buf.getvalue()).decode('ascii')}")
 
 
 def image_part(image: Image, fmt: str = "png", quality: int = 90) -> dict[str, Any]:
