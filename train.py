@@ -89,6 +89,8 @@ def main(cfg: DictConfig) -> None:
     from policy.distributed import DistributedError
     from policy.env_state import EnvStateError
     from policy.sampler import SamplerError
+    from sim_eval.libero.ray_eval import RayEvalError
+    from sim_eval.libero.runtime import LiberoUnavailable
     from sim_eval.maniskill.banks import BankError
     from sim_eval.maniskill.checkpoint_eval import ResultsError
 
@@ -130,6 +132,8 @@ def main(cfg: DictConfig) -> None:
         BankError,
         ResultsError,
         ScoringError,
+        RayEvalError,
+        LiberoUnavailable,
     ) as e:
         print(f"error: {e}", file=sys.stderr)
         sys.exit(2)

@@ -17,8 +17,18 @@ def validate(cfg: Any) -> None:
     e = cfg.eval
     check_choice("eval.kind", e.kind, EVAL_KINDS)
     check_choice("eval.checkpoints", e.checkpoints, ("all", "last"))
+    check_choice("eval.executor", e.executor, ("local", "ray"))
+    if e.executor == "ray":
+        if e.kind != "libero":
+            raise ConfigError(
+                f"eval.executor=ray runs eval.kind=libero only (got eval.kind={e.kind}); the ManiSkill "
+                "evaluation runs locally: use eval.executor=local"
+            )
+        from ars.common.ray_cluster import validate_ray
+
+        validate_ray(cfg.ray, "eval")
     if e.kind == "libero":
-        for key in ("rollouts", "workers", "image_size", "every"):
+        for key in ("rollouts", "workers", "block", "image_size", "every"):
             if e.libero[key] < 1:
                 raise ConfigError(f"eval.libero.{key} must be >= 1, got {e.libero[key]}")
         for key in ("max_steps", "videos"):

@@ -151,7 +151,8 @@ class LiberoEvalCfg:
     suite: str = "libero_10"
     rollouts: int = 100  # per task: 1,000 per checkpoint on libero_10
     tasks: str = "all"  # all, or task ids such as 0,3
-    workers: int = 1  # rollout worker processes
+    workers: int = 1  # rollout worker processes (eval.executor=local)
+    block: int = 10  # rollouts per unit of work on Ray (eval.executor=ray): one task, consecutive inits
     max_steps: int = 0  # control steps per rollout; 0 = the suite's (520 for libero_10)
     videos: int = 2  # rollouts per task saved as video
     image_size: int = 256
@@ -168,6 +169,7 @@ class EvalCfg:
     max_steps: int = 120  # control steps per episode (10 Hz)
     n_videos: int = 2  # episodes per checkpoint saved as video
     checkpoints: str = "all"  # all | last
+    executor: str = "local"  # local (worker processes of this machine) | ray (actors of the ray group)
     from_run: str | None = None  # stages=[evaluate]: evaluate <from_run>/train/checkpoints
     bank: str | None = None  # a bank of held-out states (sim_eval/maniskill/banks.py); null: n_episodes seeds
     results: str | None = None  # also write <results>/<curation.name>/seed_<seed>/step_<n>.json (aggregate)

@@ -246,13 +246,8 @@ def evaluate_checkpoint(
     return (result, path). A finished result of the same checkpoint is returned as is; one that belongs
     to another checkpoint raises ValueError (a results folder reused by a different run)."""
     path = Path(out) / f"step_{step}.json"
-    if path.is_file():
-        old = json.loads(path.read_text())
-        if Path(old.get("checkpoint", "")).resolve() != Path(checkpoint).resolve():
-            raise ValueError(
-                f"{path} holds the result of another checkpoint ({old.get('checkpoint')}); give this run "
-                "a results folder of its own"
-            )
+    old = finished_result(path, checkpoint)
+    if old is not None:
         return old, path
     results = evaluate(
         checkpoint,
@@ -267,6 +262,35 @@ def evaluate_checkpoint(
         image_size,
         progress,
     )
+    return write_result(path, results, checkpoint, suite, seed, method, train_seed, step, extra)
+
+
+def finished_result(path: Path, checkpoint: Path) -> dict | None:
+    """The checkpoint result in ``path`` when there is one; raises ValueError when it is the result of
+    another checkpoint (a results folder reused by a different run)."""
+    if not path.is_file():
+        return None
+    old = json.loads(path.read_text())
+    if Path(old.get("checkpoint", "")).resolve() != Path(checkpoint).resolve():
+        raise ValueError(
+            f"{path} holds the result of another checkpoint ({old.get('checkpoint')}); give this run "
+            "a results folder of its own"
+        )
+    return old
+
+
+def write_result(
+    path: Path,
+    results: list[dict],
+    checkpoint: Path,
+    suite: Suite,
+    seed: int,
+    method: str,
+    train_seed: int,
+    step: int,
+    extra: dict | None = None,
+) -> tuple[dict, Path]:
+    """Write a checkpoint's result (``python -m sim_eval.aggregate``'s layout) atomically; (result, path)."""
     summary = {
         "method": method,
         "seed": train_seed,

@@ -19,6 +19,7 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from ars.common.cli_args import Arg, parse_or_exit
 from sim_eval.run_files import checkpoint_steps, finished_checkpoints, retained_ratio
@@ -63,11 +64,47 @@ def pending(runs: Path, results: Path, every: int) -> list[Pending]:
     return sorted(out, key=lambda p: (p.method, p.seed, p.step))
 
 
+def run_of(p: Pending) -> Path:
+    return p.checkpoint.parents[3]  # <run>/train/checkpoints/<step>/pretrained_model
+
+
+def training_done(run: Path) -> bool:
+    """The train stage writes ``<run>/train/summary.json`` after its last checkpoint."""
+    return (run / "train" / "summary.json").is_file()
+
+
+def aggregate_if_done(run: Path, runs: Path, results: Path, every: int) -> bool:
+    """Aggregate ``results`` (``python -m sim_eval.aggregate``) once ``run`` has finished training and
+    every checkpoint of it has its result; True when it did."""
+    if not training_done(run) or any(run_of(p) == run for p in pending(runs, results, every)):
+        return False
+    from sim_eval import aggregate
+
+    print(f"run {run} is fully evaluated: aggregating {results}")
+    return aggregate.main([f"results={results}"]) == 0
+
+
+def ray_config(overrides: list[str]) -> Any:
+    """The ``ray`` group composed with ``overrides`` (``ray=cluster``, ``ray.address=auto``, ...),
+    checked for evaluation; raises ConfigError naming the key."""
+    from ars.common.config import compose
+    from ars.common.ray_cluster import validate_ray
+
+    cfg = compose(overrides).ray
+    validate_ray(cfg, "eval")
+    return cfg
+
+
 def main(argv: list[str]) -> int:
-    from sim_eval.libero.evaluate import evaluate_checkpoint, parse_tasks
+    from ars.common.config import ConfigError
+    from sim_eval.libero.evaluate import parse_tasks
+    from sim_eval.libero.ray_eval import DEFAULT_BLOCK
+    from sim_eval.libero.ray_sweep import Settings
     from sim_eval.libero.runtime import LiberoUnavailable, prepare
     from sim_eval.libero.suites import get_suite
 
+    ray_overrides = [t for t in argv if t.startswith(("ray=", "ray."))]
+    argv = [t for t in argv if t not in ray_overrides]
     spec = {
         "runs": Arg(str, help="a folder of training runs (e.g. a Hydra multirun)"),
         "results": Arg(str, help="where <method>/seed_<k>/step_<n>.json go"),
@@ -76,55 +113,158 @@ def main(argv: list[str]) -> int:
         "every": Arg(int, 2000, "evaluate checkpoints whose step is a multiple of this"),
         "suite": Arg(str, "libero_10", "LIBERO suite"),
         "rollouts": Arg(int, 100, "rollouts per task"),
-        "workers": Arg(int, 1, "worker processes"),
+        "workers": Arg(int, 1, "worker processes (executor=local)"),
+        "executor": Arg(str, "local", "local worker processes, or Ray actors", ("local", "ray")),
+        "block": Arg(int, DEFAULT_BLOCK, "rollouts per unit of work on Ray (one task, consecutive inits)"),
         "seed": Arg(int, 1000, "evaluation seed"),
         "videos": Arg(int, 2, "rollouts per task saved as video"),
         "tasks": Arg(str, "all", "all, or task ids such as 0,3"),
         "max_steps": Arg(int, 0, "control steps per rollout; 0 = the suite's"),
         "image_size": Arg(int, 256, "camera resolution"),
     }
-    a = parse_or_exit(argv, spec, "python -m sim_eval.libero.sweep runs=DIR results=DIR [watch=true]")
+    usage = (
+        "python -m sim_eval.libero.sweep runs=DIR results=DIR [watch=true] "
+        "[executor=ray [ray=local|cluster] [ray.address=auto] [ray.eval.actors=N] ...]"
+    )
+    a = parse_or_exit(argv, spec, usage)
     runs, results = Path(a["runs"]), Path(a["results"])
     if not runs.is_dir():
         print(f"error: runs={runs} is not a folder", file=sys.stderr)
         return 2
     try:
-        suite = get_suite(a["suite"])
-        tasks = parse_tasks(a["tasks"])
+        if ray_overrides and a["executor"] != "ray":
+            raise ValueError(f"{' '.join(ray_overrides)}: ray settings need executor=ray")
+        if a["block"] < 1:
+            raise ValueError(f"block={a['block']}: give at least 1 rollout per block")
+        ray_cfg = ray_config(ray_overrides) if a["executor"] == "ray" else None
+        settings = Settings(
+            get_suite(a["suite"]),
+            a["rollouts"],
+            parse_tasks(a["tasks"]),
+            a["seed"],
+            a["max_steps"],
+            a["videos"],
+            a["image_size"],
+            a["block"],
+        )
         prepare()
-    except (ValueError, LiberoUnavailable) as e:
+    except (ValueError, LiberoUnavailable, ConfigError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    try:
+        if ray_cfg is not None:
+            return _sweep_ray(a, runs, results, settings, ray_cfg)
+        return _sweep_local(a, runs, results, settings)
+    except ConfigError as e:  # an unreachable ray.address
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+
+
+def _item(p: Pending, results: Path) -> Any:
+    from sim_eval.libero.ray_sweep import CheckpointEval
+
+    run = run_of(p)
+    extra = {"retained": retained_ratio(run), "run": str(run)}
+    return CheckpointEval(p.checkpoint, p.out(results), p.method, p.seed, p.step, extra)
+
+
+def _sweep_local(a: dict, runs: Path, results: Path, settings: Any) -> int:
+    from sim_eval.libero.evaluate import evaluate_checkpoint
+
     while True:
         todo = pending(runs, results, a["every"])
         for p in todo:
             print(f"evaluating {p.method} seed {p.seed} step {p.step}: {p.checkpoint}")
-            run_dir = p.checkpoint.parents[3]  # <run>/train/checkpoints/<step>/pretrained_model
+            item = _item(p, results)
             try:
                 r, path = evaluate_checkpoint(
                     p.checkpoint,
-                    p.out(results),
-                    suite,
-                    rollouts=a["rollouts"],
-                    tasks=tasks,
+                    item.out,
+                    settings.suite,
+                    rollouts=settings.rollouts,
+                    tasks=settings.tasks,
                     workers=a["workers"],
-                    seed=a["seed"],
-                    max_steps=a["max_steps"],
-                    videos=a["videos"],
-                    image_size=a["image_size"],
+                    seed=settings.seed,
+                    max_steps=settings.max_steps,
+                    videos=settings.videos,
+                    image_size=settings.image_size,
                     method=p.method,
                     train_seed=p.seed,
                     step=p.step,
-                    extra={"retained": retained_ratio(run_dir), "run": str(run_dir)},
+                    extra=item.extra,
                 )
             except ValueError as e:
                 print(f"error: {e}", file=sys.stderr)
                 return 2
             print(f"  mean success {r['mean_success']:.3f} -> {path}")
+            if a["watch"]:
+                aggregate_if_done(run_of(p), runs, results, a["every"])
         if not a["watch"]:
             print(f"done: {len(todo)} checkpoint(s); next: python -m sim_eval.aggregate results={results}")
             return 0
         time.sleep(a["poll_s"])
+
+
+def _sweep_ray(a: dict, runs: Path, results: Path, settings: Any, ray_cfg: Any) -> int:
+    """Every pending checkpoint's blocks in flight on one actor pool; with watch=true, new checkpoints
+    join the pool as they appear, and a run is aggregated once its training ended and all its checkpoints
+    have results. Returns 1 when some checkpoint failed (named on stderr), else 0."""
+    from ars.common.progress import progress_bar
+    from sim_eval.libero.ray_eval import EvalLost, RayEvaluator
+    from sim_eval.libero.ray_sweep import RaySweep
+
+    failed: dict[str, str] = {}
+    done = 0
+    bar = progress_bar(total=0, desc=f"LIBERO {settings.suite.name} (Ray)", unit="rollout")
+    try:
+        with RayEvaluator(ray_cfg) as evaluator:
+            sweep = RaySweep(evaluator, settings, on_rollouts=bar.update)
+            while True:
+                outcomes = []
+                for p in pending(runs, results, a["every"]):
+                    item = _item(p, results)
+                    if sweep.is_open(item) or str(item.path) in failed:
+                        continue
+                    try:
+                        outcome = sweep.add(item)
+                    except ValueError as e:
+                        print(f"error: {e}", file=sys.stderr)
+                        return 2
+                    if outcome is not None:
+                        outcomes.append(outcome)
+                    else:
+                        print(f"submitted {p.method} seed {p.seed} step {p.step}: {p.checkpoint}")
+                bar.total = sweep.queued_rollouts + bar.n
+                bar.refresh()
+                if not sweep.busy and not a["watch"]:
+                    break
+                outcomes += sweep.drain(timeout=a["poll_s"] if a["watch"] else None)
+                for o in outcomes:
+                    if o.error:
+                        failed[str(o.item.path)] = o.error
+                        print(
+                            f"error: {o.item.method} seed {o.item.train_seed} step {o.item.step}: {o.error}"
+                        )
+                        continue
+                    done += 1
+                    print(
+                        f"  {o.item.method} seed {o.item.train_seed} step {o.item.step}: mean success "
+                        f"{o.result['mean_success']:.3f} -> {o.path}"
+                    )
+                    if a["watch"]:
+                        aggregate_if_done(Path(o.item.extra["run"]), runs, results, a["every"])
+                if not a["watch"] and not sweep.busy:
+                    break
+    except EvalLost as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    finally:
+        bar.close()
+    print(
+        f"done: {done} checkpoint(s) evaluated on Ray, {len(failed)} failed; next: python -m "
+        f"sim_eval.aggregate results={results}"
+    )
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

@@ -1,0 +1,126 @@
+"""LIBERO sweeps on Ray (``executor=ray``): a local Ray with 2 CPU actors evaluates the checkpoints of a
+tiny random ACT (a TEST DOUBLE policy) through LeRobot's LIBERO env, one actor SIGKILLed mid-block, a
+checkpoint written after the watcher started, and a checkpoint that cannot be loaded."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from sim_eval.libero.evaluate import Job
+from sim_eval.libero.ray_eval import blocks_of
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def test_blocks_are_consecutive_rollouts_of_one_task():
+    jobs = [Job(0, i, i) for i in range(5)] + [Job(1, 0, 1000), Job(1, 2, 1002)]
+    blocks = blocks_of("k", ("ckpt", "libero_10", 64, 4, 0, "w"), jobs, size=2)
+    assert [[(j.task_id, j.index) for j in b.jobs] for b in blocks] == [
+        [(0, 0), (0, 1)],
+        [(0, 2), (0, 3)],
+        [(0, 4)],
+        [(1, 0)],
+        [(1, 2)],
+    ]
+    assert blocks[0].label() == "checkpoint ckpt, task 0, rollouts 0..1"
+    with pytest.raises(ValueError, match="block=0"):
+        blocks_of("k", (), jobs, size=0)
+
+
+def test_ray_settings_without_executor_ray_are_refused(tmp_path, capsys):
+    from sim_eval.libero.sweep import main as sweep
+
+    args = [f"runs={tmp_path}", f"results={tmp_path / 'r'}", "ray.eval.actors=2"]
+    assert sweep(args) == 2
+    assert "ray settings need executor=ray" in capsys.readouterr().err
+
+
+def _actor_pids() -> list[int]:
+    pids = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                if b"ray::EvalActor" in (d / "cmdline").read_bytes():
+                    pids.append(int(d.name))
+            except OSError:
+                continue
+    return pids
+
+
+def _files(root: Path) -> dict[str, int]:
+    return {str(p.relative_to(root)): p.stat().st_mtime_ns for p in root.rglob("rollouts/*.json")}
+
+
+def _wait_for(what: str, cond, proc: subprocess.Popen, log: Path, timeout: float = 180.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = cond()
+        if value:
+            return value
+        if proc.poll() is not None:
+            break
+        time.sleep(0.1)
+    raise AssertionError(f"timed out waiting for {what}; sweep log:\n{log.read_text()[-4000:]}")
+
+
+@pytest.mark.libero
+@pytest.mark.slow
+def test_watch_on_ray_survives_a_killed_actor_picks_up_new_checkpoints_and_names_a_bad_one(tmp_path):
+    pytest.importorskip("ray")
+    from tiny_libero_policy import save_tiny_act
+
+    runs, results = tmp_path / "runs", tmp_path / "results"
+    run = runs / "0"
+    (run / ".hydra").mkdir(parents=True)
+    (run / ".hydra" / "config.yaml").write_text("seed: 1\ncuration:\n  name: ars\n")
+    ckpts = run / "train" / "checkpoints"
+    save_tiny_act(ckpts / "000002" / "pretrained_model")
+    bad = runs / "1"
+    (bad / ".hydra").mkdir(parents=True)
+    (bad / ".hydra" / "config.yaml").write_text("seed: 1\ncuration:\n  name: vanilla\n")
+    broken = save_tiny_act(bad / "train" / "checkpoints" / "000002" / "pretrained_model")
+    (broken / "model.safetensors").write_bytes(b"not a safetensors file")
+
+    log = tmp_path / "sweep.log"
+    cmd = [sys.executable, "-m", "sim_eval.libero.sweep", f"runs={runs}", f"results={results}"]
+    cmd += ["every=2", "tasks=0", "rollouts=4", "block=2", "max_steps=4", "image_size=64", "videos=0"]
+    cmd += ["watch=true", "poll_s=1", "executor=ray", "ray.local_cpus=2", "ray.eval.actors=2"]
+    cmd += ["ray.eval.num_cpus=0.5"]
+    env = {**os.environ, "PYTHONPATH": f"{REPO}{os.pathsep}{REPO / 'tests' / 'sim_eval'}"}
+    with log.open("w") as out:
+        proc = subprocess.Popen(cmd, cwd=REPO, stdout=out, stderr=subprocess.STDOUT, env=env)
+    try:
+        first = results / "ars" / "seed_1" / "step_2"
+        before = _wait_for("a first rollout", lambda: _files(first), proc, log)
+        pids = _wait_for("a Ray evaluation actor", _actor_pids, proc, log)
+        os.kill(pids[0], signal.SIGKILL)
+        # a checkpoint written after the watcher started, and the end of training
+        save_tiny_act(ckpts / "000004" / "pretrained_model")
+        (run / "train" / "summary.json").write_text("{}")
+        _wait_for("the aggregate", (results / "summary.json").is_file, proc, log, timeout=240)
+    finally:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+    text = log.read_text()
+    after = _files(results)
+    assert all(after[f"ars/seed_1/step_2/{k}"] == v for k, v in before.items()), (
+        "a finished rollout ran again"
+    )
+    for step in (2, 4):
+        r = json.loads((results / "ars" / "seed_1" / f"step_{step}.json").read_text())
+        assert (r["n_rollouts"], r["step"], r["seed"]) == (4, step, 1)
+        assert len(list((results / "ars" / "seed_1" / f"step_{step}" / "rollouts").glob("*.json"))) == 4
+    # the checkpoint that cannot be loaded is named with the worker, and gets no result file
+    assert f"cannot load {broken}" in text and "(worker " in text, text[-3000:]
+    assert not (results / "vanilla" / "seed_1" / "step_2.json").exists()
+    summary = json.loads((results / "summary.json").read_text())
+    assert "ars" in summary and "vanilla" not in summary
