@@ -189,7 +189,7 @@ def main(argv: list[str]) -> int:
         desc="collecting",
         unit="rollout",
     )
-    ev.run_jobs(todo, _collect, args, a["workers"], bar)
+    ev.run_each(todo, _collect, args, a["workers"], bar)
     bar.close()
     root = write_dataset([cache_path(out, j) for j in jobs], out / "dataset", a["repo_id"], a["image_size"])
     table = pd.read_parquet(root / "ars_episodes.parquet")

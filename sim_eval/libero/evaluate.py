@@ -88,7 +88,20 @@ def summarize(results: list[dict]) -> dict:
 _WORKER: dict[str, Any] = {}
 
 
-def _init(checkpoint: str, suite: str, image_size: int, max_steps: int, videos: int, out: str) -> None:
+def _init(
+    checkpoint: str, suite: str, image_size: int, max_steps: int, videos: int, out: str, threads: int = 0
+) -> None:
+    """Set up this process to run rollouts of ``checkpoint`` (``_run`` / ``run_block``). ``threads`` > 0
+    caps the CPU threads of this worker (torch's intra-op pool and, unless set already, Mesa llvmpipe's
+    ``LP_NUM_THREADS``, read when the first GL context is made), so that several workers on one machine
+    do not oversubscribe its cores; 0 leaves both libraries their defaults (all cores)."""
+    import os
+
+    if threads > 0:
+        import torch
+
+        os.environ.setdefault("LP_NUM_THREADS", str(threads))
+        torch.set_num_threads(threads)
     from sim_eval.libero.runtime import prepare
 
     prepare()
@@ -111,7 +124,10 @@ def _init(checkpoint: str, suite: str, image_size: int, max_steps: int, videos: 
 
 
 def vector_env(job: Job) -> Any:
-    """A one-env vector env (LeRobot's LIBERO env) for ``job``, in a worker set up by ``_init``."""
+    """A one-env vector env (LeRobot's LIBERO env) starting at ``job``'s init state, in a worker set up by
+    ``_init``. Each reset moves it to the next init state (LiberoEnv's stride is its ``n_envs``, 1 here),
+    so one env serves the consecutive rollouts of a block; every reset is a hard reset (the model is
+    rebuilt), as for a new env, but the first reset's two extra rebuilds are paid once per block."""
     import gymnasium as gym
     from lerobot.envs.libero import LiberoEnv
 
@@ -133,7 +149,51 @@ def vector_env(job: Job) -> Any:
     return gym.vector.SyncVectorEnv([make])
 
 
-def run_jobs(jobs: list[Job], fn: Any, initargs: tuple, workers: int, bar: Any) -> dict[Job, Any]:
+def consecutive(jobs: list[Job], size: int) -> list[list[Job]]:
+    """``jobs`` cut into runs of at most ``size`` consecutive rollouts of one task, in order (pure)."""
+    out: list[list[Job]] = []
+    for job in jobs:
+        last = out[-1] if out else None
+        if last and job.task_id == last[-1].task_id and job.index == last[-1].index + 1 and len(last) < size:
+            last.append(job)
+        else:
+            out.append([job])
+    return out
+
+
+def block_size(n_jobs: int, workers: int, cap: int = 10) -> int:
+    """Rollouts per block for ``workers`` local workers: at most ``cap`` (one env serves a block, so
+    bigger blocks rebuild fewer envs), and no more than an even share per worker (pure)."""
+    if workers <= 1:
+        return cap
+    return max(1, min(cap, -(-n_jobs // workers)))
+
+
+def run_block(jobs: list[Job], skip_finished: bool = False) -> list[dict]:
+    """Run consecutive rollouts of one task (``consecutive``) on one env, in a worker set up by ``_init``;
+    each result file is written as its rollout finishes. ``skip_finished``: rollouts that already have
+    their file are read back instead (an earlier attempt of this block ran them); the rest go on, each
+    run of consecutive ones on one env."""
+    w = _WORKER
+    out: dict[Job, dict] = {}
+    todo = []
+    for j in jobs:
+        path = result_path(w["out"], j)
+        if skip_finished and path.is_file():
+            out[j] = json.loads(path.read_text())
+        else:
+            todo.append(j)
+    for run in consecutive(todo, len(todo) or 1):
+        env = vector_env(run[0])
+        try:
+            for j in run:
+                out[j] = _run(j, env)
+        finally:
+            env.close()
+    return [out[j] for j in jobs]
+
+
+def run_each(jobs: list[Job], fn: Any, initargs: tuple, workers: int, bar: Any) -> dict[Job, Any]:
     """``fn(job)`` for every job, in this process (workers <= 1) or in spawned workers set up by
     ``_init(*initargs)`` (EGL contexts do not survive fork); ``bar`` advances per finished job."""
     out: dict[Job, Any] = {}
@@ -157,13 +217,46 @@ def run_jobs(jobs: list[Job], fn: Any, initargs: tuple, workers: int, bar: Any) 
     return out
 
 
-def _run(job: Job) -> dict:
+def run_jobs(jobs: list[Job], initargs: tuple, workers: int, bar: Any) -> dict[Job, Any]:
+    """Every job's result, run in blocks of consecutive rollouts (one env each), in this process
+    (workers <= 1) or in spawned workers set up by ``_init(*initargs, threads)`` (EGL contexts do not
+    survive fork), each worker capped to its share of the cores; ``bar`` advances per finished block."""
+    out: dict[Job, Any] = {}
+    if not jobs:
+        return out
+    blocks = consecutive(jobs, block_size(len(jobs), workers))
+    if workers <= 1:
+        _init(*initargs)
+        for b in blocks:
+            out.update(zip(b, run_block(b), strict=True))
+            bar.update(len(b))
+        return out
+    import multiprocessing as mp
+    import os
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    ctx = mp.get_context("spawn")
+    threads = max(1, (os.cpu_count() or 1) // workers)
+    with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init, initargs=(*initargs, threads)) as ex:
+        futures = {ex.submit(run_block, b): b for b in blocks}
+        for f in as_completed(futures):
+            b = futures[f]
+            out.update(zip(b, f.result(), strict=True))
+            bar.update(len(b))
+    return out
+
+
+def _run(job: Job, env: Any = None) -> dict:
+    """One rollout of ``job`` on ``env`` (a ``vector_env`` whose next reset is ``job``'s init state), or
+    on a new env closed afterwards; writes its result file (and video) atomically."""
     import numpy as np
     from lerobot.processor import LiberoProcessorStep, PolicyProcessorPipeline
     from lerobot.scripts.lerobot_eval import rollout
 
     w = _WORKER
-    env = vector_env(job)
+    own = env is None
+    if own:
+        env = vector_env(job)
     frames: list[np.ndarray] = []
     record = job.index < w["videos"]
     try:
@@ -179,7 +272,8 @@ def _run(job: Job) -> dict:
         )
         task = env.call("task_description")[0]
     finally:
-        env.close()
+        if own:
+            env.close()
     success = bool(ret["success"].any())
     done = ret["done"][0].cpu().numpy()
     steps = int(np.argmax(done) + 1) if done.any() else int(done.size)
@@ -219,7 +313,7 @@ def evaluate(
         unit="rollout",
         disable=not progress,
     )
-    done.update(run_jobs(todo, _run, args, workers, bar))
+    done.update(run_jobs(todo, args, workers, bar))
     bar.close()
     return [done[j] for j in jobs]
 

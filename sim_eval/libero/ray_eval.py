@@ -3,11 +3,12 @@
 The unit of work is a ``Block``: one checkpoint, one task, a range of consecutive rollout indices.
 ``EvalActor`` is a Ray actor that loads a checkpoint once (it keeps the last one, so a pool that moves on
 to the next checkpoint reloads once per actor) and runs each rollout of a block through the same code
-as the local workers (``sim_eval.libero.evaluate._run``: LeRobot's ``LiberoEnv`` and ``rollout``),
-writing each rollout's result file atomically as it finishes. Before each rollout it looks for that
-file, so a block that Ray runs again (its actor was killed: ``ray.max_restarts`` restarts the actor and
-retries the task) only runs the rollouts that were in flight; a finished rollout never runs twice,
-whichever machine ran it. The results folder must be on a filesystem every node sees.
+as the local workers (``sim_eval.libero.evaluate.run_block``: LeRobot's ``LiberoEnv`` and ``rollout``,
+one env for the block's consecutive rollouts), writing each rollout's result file atomically as it
+finishes. Before running a block it looks for those files, so a block that Ray runs again (its actor
+was killed: ``ray.max_restarts`` restarts the actor and retries the task) only runs the rollouts that
+were in flight; a finished rollout never runs twice, whichever machine ran it. The results folder must
+be on a filesystem every node sees.
 
 ``RayEvaluator`` is the driver side: a ``ray.util.ActorPool`` of ``ray.eval.actors`` actors, each asking
 ``ray.eval.num_cpus`` CPUs and ``ray.eval.num_gpus`` GPUs; blocks go in with ``submit`` (at any time: the
@@ -18,14 +19,13 @@ the checkpoint, the block and the worker, so the other checkpoints still get eva
 
 from __future__ import annotations
 
-import json
 import os
 import socket
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from sim_eval.libero.evaluate import Job, result_path
+from sim_eval.libero.evaluate import Job
 
 DEFAULT_BLOCK = 10  # rollouts per block: short enough to spread a 10-task x 100 evaluation over many actors
 
@@ -78,8 +78,9 @@ def worker_name() -> str:
 class EvalActor:
     """One evaluation worker (a Ray actor): loads a checkpoint once, runs many rollouts."""
 
-    def __init__(self) -> None:
+    def __init__(self, threads: int = 1) -> None:
         self._loaded: tuple | None = None
+        self.threads = threads  # the CPUs Ray gave this actor (torch and llvmpipe threads)
 
     def run_block(self, block: Block) -> dict[str, Any]:
         """``{"key", "n", "worker", "results": [rollout results]}``, or ``{"key", "n", "worker", "error"}``
@@ -91,7 +92,7 @@ class EvalActor:
         try:
             if self._loaded != block.initargs:
                 self._loaded = None
-                evaluate._init(*block.initargs)
+                evaluate._init(*block.initargs, threads=self.threads)
                 self._loaded = block.initargs
         except Exception as e:  # noqa: BLE001 - reported with the checkpoint and the worker
             return {
@@ -100,21 +101,10 @@ class EvalActor:
                 "worker": where,
                 "error": f"cannot load {block.checkpoint}: {_why(e)}",
             }
-        results = []
-        for job in block.jobs:
-            path = result_path(block.work, job)
-            if path.is_file():  # finished by an earlier attempt of this block (an actor lost mid-block)
-                results.append(json.loads(path.read_text()))
-                continue
-            try:
-                results.append(evaluate._run(job))
-            except Exception as e:  # noqa: BLE001
-                return {
-                    "key": block.key,
-                    "n": n,
-                    "worker": where,
-                    "error": f"rollout {job} failed: {_why(e)}",
-                }
+        try:
+            results = evaluate.run_block(list(block.jobs), skip_finished=True)
+        except Exception as e:  # noqa: BLE001 - the finished rollouts of the block have their files
+            return {"key": block.key, "n": n, "worker": where, "error": f"{block.label()} failed: {_why(e)}"}
         return {"key": block.key, "n": n, "worker": where, "results": results}
 
 
@@ -151,7 +141,8 @@ class RayEvaluator:
             max_restarts=retries,
             max_task_retries=retries,
         )
-        self.actors = [cls.remote() for _ in range(n)]
+        threads = max(1, int(ray_cfg.eval.num_cpus))
+        self.actors = [cls.remote(threads) for _ in range(n)]
         self._pool = ActorPool(self.actors)
         self.in_flight = 0
 

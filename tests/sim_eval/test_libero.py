@@ -21,6 +21,24 @@ def test_plan_covers_tasks_and_init_states():
         get_suite("libero_100")
 
 
+def test_rollouts_run_in_blocks_of_consecutive_init_states_of_one_task():
+    from sim_eval.libero.evaluate import block_size, consecutive
+
+    jobs = [Job(0, i, i) for i in (0, 1, 2, 4)] + [Job(1, 5, 1005)]
+    assert [[(j.task_id, j.index) for j in b] for b in consecutive(jobs, 2)] == [
+        [(0, 0), (0, 1)],
+        [(0, 2)],
+        [(0, 4)],
+        [(1, 5)],
+    ]
+    assert (
+        block_size(4, 1) == 10
+        and block_size(1000, 4) == 10
+        and block_size(8, 2) == 4
+        and block_size(1, 4) == 1
+    )
+
+
 def test_summary_is_per_task_then_mean():
     rs = [
         {"task_id": 0, "index": 0, "task": "a", "success": True},

@@ -1,6 +1,7 @@
 """LIBERO sweeps on Ray (``executor=ray``): a local Ray with 2 CPU actors evaluates the checkpoints of a
 tiny random ACT (a TEST DOUBLE policy) through LeRobot's LIBERO env, one actor SIGKILLed mid-block, a
-checkpoint written after the watcher started, and a checkpoint that cannot be loaded."""
+checkpoint written after the watcher started, and a checkpoint that cannot be loaded; the sweep itself
+interrupted mid-way and restarted first."""
 
 import json
 import os
@@ -87,17 +88,35 @@ def test_watch_on_ray_survives_a_killed_actor_picks_up_new_checkpoints_and_names
     broken = save_tiny_act(bad / "train" / "checkpoints" / "000002" / "pretrained_model")
     (broken / "model.safetensors").write_bytes(b"not a safetensors file")
 
-    log = tmp_path / "sweep.log"
     cmd = [sys.executable, "-m", "sim_eval.libero.sweep", f"runs={runs}", f"results={results}"]
     cmd += ["every=2", "tasks=0", "rollouts=4", "block=2", "max_steps=4", "image_size=64", "videos=0"]
-    cmd += ["watch=true", "poll_s=1", "executor=ray", "ray.local_cpus=2", "ray.eval.actors=2"]
-    cmd += ["ray.eval.num_cpus=0.5"]
+    cmd += ["poll_s=1", "executor=ray", "ray.local_cpus=2", "ray.eval.actors=2", "ray.eval.num_cpus=0.5"]
     env = {**os.environ, "PYTHONPATH": f"{REPO}{os.pathsep}{REPO / 'tests' / 'sim_eval'}"}
+    first = results / "ars" / "seed_1" / "step_2"
+
+    # a sweep interrupted mid-way (Ctrl-C) ...
+    log = tmp_path / "sweep1.log"
     with log.open("w") as out:
         proc = subprocess.Popen(cmd, cwd=REPO, stdout=out, stderr=subprocess.STDOUT, env=env)
     try:
-        first = results / "ars" / "seed_1" / "step_2"
-        before = _wait_for("a first rollout", lambda: _files(first), proc, log)
+        _wait_for("a first rollout", lambda: _files(first), proc, log)
+    finally:
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=60)
+    interrupted = _files(first)
+    assert 0 < len(interrupted) < 4, "the sweep was not stopped mid-way"
+
+    # ... is restarted as a watcher: an actor is SIGKILLed mid-block, a checkpoint appears later
+    log = tmp_path / "sweep.log"
+    with log.open("w") as out:
+        proc = subprocess.Popen(cmd + ["watch=true"], cwd=REPO, stdout=out, stderr=subprocess.STDOUT, env=env)
+    try:
+        before = _wait_for(
+            "a rollout after the restart",
+            lambda: len(_files(first)) > len(interrupted) and _files(first),
+            proc,
+            log,
+        )
         pids = _wait_for("a Ray evaluation actor", _actor_pids, proc, log)
         os.kill(pids[0], signal.SIGKILL)
         # a checkpoint written after the watcher started, and the end of training
