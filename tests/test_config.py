@@ -139,6 +139,13 @@ def test_lerobot_dataset_config_needs_a_root():
         (["curation.min_completion=1.5"], r"curation.min_completion must be in \[0, 1\]"),
         (["curation.max_infra_runs=0"], r"curation.max_infra_runs must be >= 1"),
         (["curation.endpoint_check=full"], r"curation.endpoint_check='full' is not valid; choose one of"),
+        (["stages=[curate,train,evaluate]", "eval.executor=slurm"], r"eval.executor='slurm' is not valid"),
+        (["stages=[curate,train,evaluate]", "eval.executor=ray"], r"eval.executor=ray runs eval.kind=libero"),
+        (
+            ["stages=[curate,train,evaluate]", "eval.kind=libero", "eval.executor=ray", "ray.eval.actors=0"],
+            r"ray.eval.actors must be >= 1",
+        ),
+        (["stages=[curate,train,evaluate]", "eval.kind=libero", "eval.libero.block=0"], r"eval.libero.block"),
     ],
 )
 def test_bad_values_name_the_key(overrides, match):
