@@ -10,6 +10,7 @@ and by the executors, lazily, so ``executor=local`` runs never need it.
 from __future__ import annotations
 
 import logging
+import socket
 from typing import Any
 
 from ars.common.config import ConfigError
@@ -38,6 +39,19 @@ def validate_ray(ray_cfg: Any, use: str) -> None:
         raise ConfigError(f"executor=ray needs Ray, which is not installed: {INSTALL}") from None
 
 
+def unreachable(address: str, timeout_s: float = 5.0) -> str | None:
+    """Why ``HOST:PORT`` (or ``ray://HOST:PORT``) takes no TCP connection within ``timeout_s``, or None
+    (reachable, or an address Ray resolves itself, such as ``auto``)."""
+    host, _, port = address.split("://", 1)[-1].rpartition(":")
+    if not host or not port.isdigit():
+        return None
+    try:
+        socket.create_connection((host, int(port)), timeout=timeout_s).close()
+    except OSError as e:
+        return f"{type(e).__name__}: {e}"
+    return None
+
+
 def connect(ray_cfg: Any) -> Any:
     """The ``ray`` module, initialised: joined to ``ray.address`` or a new local Ray (idempotent)."""
     import ray
@@ -46,6 +60,13 @@ def connect(ray_cfg: Any) -> Any:
         return ray
     kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": True}
     if ray_cfg.address:
+        why = unreachable(str(ray_cfg.address))
+        if why:  # ray.init would retry for minutes before giving up
+            raise ConfigError(
+                f"cannot reach the Ray cluster at ray.address={ray_cfg.address!r} ({why}). Start it (`ray "
+                "start --head` on the head node), check the host and port, or use ray.address=null for a "
+                "local Ray"
+            )
         kwargs["address"] = ray_cfg.address
     elif ray_cfg.local_cpus is not None:
         kwargs["num_cpus"] = int(ray_cfg.local_cpus)

@@ -175,12 +175,13 @@ def run_all(
     CheckpointsFailed naming every checkpoint that failed, after the others have finished."""
     from ars.common.progress import progress_bar
 
-    bar = progress_bar(
-        total=0, desc=f"LIBERO {settings.suite.name} (Ray)", unit="rollout", disable=not progress
-    )
     outcomes: dict[str, Outcome] = {}
+    bar = None
     try:
         with RayEvaluator(ray_cfg) as evaluator:
+            bar = progress_bar(
+                total=0, desc=f"LIBERO {settings.suite.name} (Ray)", unit="rollout", disable=not progress
+            )
             sweep = RaySweep(evaluator, settings, on_rollouts=bar.update)
             for item in items:
                 o = sweep.add(item)
@@ -192,7 +193,8 @@ def run_all(
                 for o in sweep.drain(timeout=None):
                     outcomes[str(o.item.path)] = o
     finally:
-        bar.close()
+        if bar is not None:
+            bar.close()
     failed = [o for o in outcomes.values() if o.error]
     if failed:
         names = "; ".join(f"step {o.item.step} ({o.item.checkpoint}): {o.error}" for o in failed)

@@ -215,9 +215,10 @@ def _sweep_ray(a: dict, runs: Path, results: Path, settings: Any, ray_cfg: Any) 
 
     failed: dict[str, str] = {}
     done = 0
-    bar = progress_bar(total=0, desc=f"LIBERO {settings.suite.name} (Ray)", unit="rollout")
+    bar = None
     try:
         with RayEvaluator(ray_cfg) as evaluator:
+            bar = progress_bar(total=0, desc=f"LIBERO {settings.suite.name} (Ray)", unit="rollout")
             sweep = RaySweep(evaluator, settings, on_rollouts=bar.update)
             while True:
                 outcomes = []
@@ -259,7 +260,8 @@ def _sweep_ray(a: dict, runs: Path, results: Path, settings: Any, ray_cfg: Any) 
         print(f"error: {e}", file=sys.stderr)
         return 1
     finally:
-        bar.close()
+        if bar is not None:
+            bar.close()
     print(
         f"done: {done} checkpoint(s) evaluated on Ray, {len(failed)} failed; next: python -m "
         f"sim_eval.aggregate results={results}"

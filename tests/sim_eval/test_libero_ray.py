@@ -42,6 +42,25 @@ def test_ray_settings_without_executor_ray_are_refused(tmp_path, capsys):
     assert "ray settings need executor=ray" in capsys.readouterr().err
 
 
+def test_an_unreachable_ray_address_is_named_at_once(tmp_path, capsys):
+    pytest.importorskip("ray")
+    import socket
+
+    from sim_eval.libero.sweep import main as sweep
+
+    with socket.socket() as s:  # a port nobody listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    t0 = time.monotonic()
+    args = [f"runs={tmp_path}", f"results={tmp_path / 'r'}", "executor=ray", f"ray.address=127.0.0.1:{port}"]
+    assert sweep(args) == 2
+    err = capsys.readouterr().err
+    assert (
+        f"cannot reach the Ray cluster at ray.address='127.0.0.1:{port}'" in err and "ray start --head" in err
+    )
+    assert time.monotonic() - t0 < 30  # not Ray's minutes of retries
+
+
 def _actor_pids() -> list[int]:
     pids = []
     for d in Path("/proc").iterdir():
