@@ -128,7 +128,7 @@ class VLMClient:
         start = time.perf_counter()
         try:
             resp, attempts = await self._with_retries(
-                lambda: self._oa.post("/chat/completions", body=body, cast_to=ChatCompletion),
+                lambda: self._oa.post("/chat/completions", content=body, cast_to=ChatCompletion),
                 "POST /chat/completions",
             )
         finally:
@@ -266,11 +266,10 @@ class VLMClient:
                     delay = retry_after_s(e)
             except openai.APITimeoutError as e:
                 root = _root_cause(e)
-                if isinstance(root, OSError) and not isinstance(root, TimeoutError):
-                    # openai's aiohttp transport reports a refused connection as a connect timeout
-                    last = f"connection failed: {type(root).__name__}: {root}"
-                else:
+                if root is e or isinstance(root, TimeoutError) or "Timeout" in type(root).__name__:
                     last = f"no answer within timeout_s={self.cfg.timeout_s} s"
+                else:  # openai's aiohttp transport reports every connection error as a connect timeout
+                    last = f"connection failed: {type(root).__name__}: {root}"
             except openai.APIConnectionError as e:
                 cause = e.__cause__ or e
                 last = f"connection failed: {type(cause).__name__}: {cause}"
@@ -342,12 +341,13 @@ class VLMClient:
 
 
 def _http_client(cfg: VLMConfig) -> Any:
-    """The HTTP client under the SDK: a pool sized to ``cfg.concurrency`` on openai's aiohttp transport.
+    """The HTTP client under the SDK: openai's aiohttp transport, at most max(1000, ``cfg.concurrency``)
+    connections (aiohttp keeps every idle one alive; ``max_keepalive_connections`` is httpx's).
 
     openai's default httpx pool keeps at most 100 idle keep-alive connections (above that, every wave of
     requests closes and reopens the surplus) and scans all its connections on each request event, which
-    made a 256-way batch CPU-bound in the client (bench/bench_vlm_batch.py). Falls back to httpx with the
-    same limits when openai is older or installed without its ``aiohttp`` extra.
+    made a 256-way batch CPU-bound in the client (bench/bench_vlm_batch.py). Falls back to httpx with
+    ``cfg.concurrency`` keep-alive connections when openai is older or lacks its ``aiohttp`` extra.
     """
     limits = type(openai.DEFAULT_CONNECTION_LIMITS)(
         max_connections=max(1000, cfg.concurrency), max_keepalive_connections=cfg.concurrency

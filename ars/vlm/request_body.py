@@ -27,6 +27,7 @@ def encode_body(body: dict[str, Any]) -> bytes:
 
     ``DataURL`` strings anywhere in it are replaced by placeholders for ``json.dumps`` and put back
     unescaped; the placeholders carry a per-call random tag, so no text of the request can collide.
+    A NaN or infinity raises ValueError (JSON has none; openai's encoder refuses them too).
     """
     urls: list[str] = []
     tag = secrets.token_hex(8)
@@ -41,7 +42,7 @@ def encode_body(body: dict[str, Any]) -> bytes:
             return [swap(v) for v in x]
         return x
 
-    text = json.dumps(swap(body), ensure_ascii=False, separators=(",", ":"))
+    text = json.dumps(swap(body), ensure_ascii=False, separators=(",", ":"), allow_nan=False)
     if urls:
         text = re.sub(f'"{tag}:(\\d+)"', lambda m: f'"{urls[int(m.group(1))]}"', text)
     return text.encode("utf-8")

@@ -236,7 +236,7 @@ def run_jobs(jobs: list[Job], initargs: tuple, workers: int, bar: Any) -> dict[J
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     ctx = mp.get_context("spawn")
-    threads = max(1, (os.cpu_count() or 1) // workers)
+    threads = max(1, len(os.sched_getaffinity(0)) // workers)  # the cores this process may use (Slurm)
     with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init, initargs=(*initargs, threads)) as ex:
         futures = {ex.submit(run_block, b): b for b in blocks}
         for f in as_completed(futures):

@@ -86,10 +86,10 @@ class EvalActor:
         """``{"key", "n", "worker", "results": [rollout results]}``, or ``{"key", "n", "worker", "error"}``
         when the checkpoint cannot be loaded here or a rollout fails (its finished rollouts are kept);
         ``n`` is the block's number of rollouts."""
-        from sim_eval.libero import evaluate
-
         where, n = worker_name(), len(block.jobs)
         try:
+            from sim_eval.libero import evaluate  # a node without LIBERO or lerobot fails here, named
+
             if self._loaded != block.initargs:
                 self._loaded = None
                 evaluate._init(*block.initargs, threads=self.threads)
@@ -163,6 +163,12 @@ class RayEvaluator:
             raise EvalLost(
                 f"a Ray evaluation actor was lost more than ray.max_restarts times ({e}); finished rollouts "
                 "are on disk: rerun the same command to go on"
+            ) from None
+        except self._ray.exceptions.RayError as e:  # out of memory, a lost object: not the block's own error
+            self.in_flight -= 1
+            raise RayEvalError(
+                f"Ray failed a block of rollouts ({type(e).__name__}: {str(e)[:500]}); finished rollouts are "
+                "on disk: rerun the same command to go on"
             ) from None
         self.in_flight -= 1
         return out

@@ -73,14 +73,26 @@ def training_done(run: Path) -> bool:
     return (run / "train" / "summary.json").is_file()
 
 
-def aggregate_if_done(run: Path, runs: Path, results: Path, every: int) -> bool:
-    """Aggregate ``results`` (``python -m sim_eval.aggregate``) once ``run`` has finished training and
-    every checkpoint of it has its result; True when it did."""
-    if not training_done(run) or any(run_of(p) == run for p in pending(runs, results, every)):
+def aggregate_finished(runs: Path, results: Path, every: int, aggregated: set[Path]) -> bool:
+    """Aggregate ``results`` (``python -m sim_eval.aggregate``) when some run has finished training
+    (``train/summary.json``), has a result for every checkpoint, and is not in ``aggregated`` yet (it is
+    added); True when it did. Called on every poll of a watcher, so a run whose training ends after its
+    last checkpoint was evaluated, or one found finished after a restart, is aggregated too."""
+    todo = pending(runs, results, every)
+    busy = {run_of(p) for p in todo}
+    new = [
+        ck.parent.parent
+        for ck in sorted(Path(runs).glob("**/train/checkpoints"))
+        if ck.parent.parent not in aggregated
+        and ck.parent.parent not in busy
+        and training_done(ck.parent.parent)
+    ]
+    if not new:
         return False
     from sim_eval import aggregate
 
-    print(f"run {run} is fully evaluated: aggregating {results}")
+    aggregated.update(new)
+    print(f"{len(new)} run(s) fully evaluated ({', '.join(str(r) for r in new)}): aggregating {results}")
     return aggregate.main([f"results={results}"]) == 0
 
 
@@ -158,6 +170,12 @@ def main(argv: list[str]) -> int:
     except ConfigError as e:  # an unreachable ray.address
         print(f"error: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(
+            "interrupted: finished rollouts and checkpoints are kept; rerun the same command to go on",
+            file=sys.stderr,
+        )
+        return 130
 
 
 def _item(p: Pending, results: Path) -> Any:
@@ -171,6 +189,7 @@ def _item(p: Pending, results: Path) -> Any:
 def _sweep_local(a: dict, runs: Path, results: Path, settings: Any) -> int:
     from sim_eval.libero.evaluate import evaluate_checkpoint
 
+    aggregated: set[Path] = set()
     while True:
         todo = pending(runs, results, a["every"])
         for p in todo:
@@ -197,11 +216,10 @@ def _sweep_local(a: dict, runs: Path, results: Path, settings: Any) -> int:
                 print(f"error: {e}", file=sys.stderr)
                 return 2
             print(f"  mean success {r['mean_success']:.3f} -> {path}")
-            if a["watch"]:
-                aggregate_if_done(run_of(p), runs, results, a["every"])
         if not a["watch"]:
             print(f"done: {len(todo)} checkpoint(s); next: python -m sim_eval.aggregate results={results}")
             return 0
+        aggregate_finished(runs, results, a["every"], aggregated)
         time.sleep(a["poll_s"])
 
 
@@ -210,10 +228,11 @@ def _sweep_ray(a: dict, runs: Path, results: Path, settings: Any, ray_cfg: Any) 
     join the pool as they appear, and a run is aggregated once its training ended and all its checkpoints
     have results. Returns 1 when some checkpoint failed (named on stderr), else 0."""
     from ars.common.progress import progress_bar
-    from sim_eval.libero.ray_eval import EvalLost, RayEvaluator
+    from sim_eval.libero.ray_eval import RayEvalError, RayEvaluator
     from sim_eval.libero.ray_sweep import RaySweep
 
     failed: dict[str, str] = {}
+    aggregated: set[Path] = set()
     done = 0
     bar = None
     try:
@@ -237,9 +256,8 @@ def _sweep_ray(a: dict, runs: Path, results: Path, settings: Any, ray_cfg: Any) 
                         print(f"submitted {p.method} seed {p.seed} step {p.step}: {p.checkpoint}")
                 bar.total = sweep.queued_rollouts + bar.n
                 bar.refresh()
-                if not sweep.busy and not a["watch"]:
-                    break
-                outcomes += sweep.drain(timeout=a["poll_s"] if a["watch"] else None)
+                if sweep.busy:
+                    outcomes += sweep.drain(timeout=a["poll_s"] if a["watch"] else None)
                 for o in outcomes:
                     if o.error:
                         failed[str(o.item.path)] = o.error
@@ -252,11 +270,14 @@ def _sweep_ray(a: dict, runs: Path, results: Path, settings: Any, ray_cfg: Any) 
                         f"  {o.item.method} seed {o.item.train_seed} step {o.item.step}: mean success "
                         f"{o.result['mean_success']:.3f} -> {o.path}"
                     )
-                    if a["watch"]:
-                        aggregate_if_done(Path(o.item.extra["run"]), runs, results, a["every"])
-                if not a["watch"] and not sweep.busy:
-                    break
-    except EvalLost as e:
+                if not a["watch"]:
+                    if not sweep.busy:
+                        break
+                    continue
+                aggregate_finished(runs, results, a["every"], aggregated)
+                if not sweep.busy:  # nothing in flight: wait for training to write the next checkpoint
+                    time.sleep(a["poll_s"])
+    except RayEvalError as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
     finally:

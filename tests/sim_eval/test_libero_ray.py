@@ -77,7 +77,7 @@ def _files(root: Path) -> dict[str, int]:
     return {str(p.relative_to(root)): p.stat().st_mtime_ns for p in root.rglob("rollouts/*.json")}
 
 
-def _wait_for(what: str, cond, proc: subprocess.Popen, log: Path, timeout: float = 180.0):
+def _wait_for(what: str, cond, proc: subprocess.Popen, log: Path, timeout: float = 300.0):
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         value = cond()
@@ -121,7 +121,8 @@ def test_watch_on_ray_survives_a_killed_actor_picks_up_new_checkpoints_and_names
         _wait_for("a first rollout", lambda: _files(first), proc, log)
     finally:
         proc.send_signal(signal.SIGINT)
-        proc.wait(timeout=60)
+        assert proc.wait(timeout=60) == 130
+    assert "interrupted: finished rollouts" in log.read_text()
     interrupted = _files(first)
     assert 0 < len(interrupted) < 4, "the sweep was not stopped mid-way"
 

@@ -152,6 +152,34 @@ def test_transport_errors_are_retried():
     assert len(sleep.delays) == 2
 
 
+def test_a_server_that_drops_the_connection_is_a_connection_failure_not_a_timeout():
+    import threading
+
+    srv = socket.socket()
+    srv.bind(("127.0.0.1", 0))
+    srv.listen(8)
+    srv.settimeout(5)
+
+    def drop() -> None:  # accept, read the request, close without answering
+        for _ in range(2):
+            try:
+                conn, _ = srv.accept()
+            except OSError:
+                return
+            conn.recv(65536)
+            conn.close()
+
+    t = threading.Thread(target=drop, daemon=True)
+    t.start()
+    cfg = VLMConfig(model="m", base_url=f"http://127.0.0.1:{srv.getsockname()[1]}/v1", max_retries=1)
+    try:
+        with pytest.raises(VLMUnavailable, match="connection failed") as e:
+            _chat(cfg, sleep=FakeSleep())
+    finally:
+        srv.close()
+    assert "no answer within" not in str(e.value)
+
+
 def test_timeout_is_retried(server):
     server.script([completion("late", delay_s=1.0), completion("on time")])
     (reply,), _ = _chat(_cfg(server, timeout_s=0.2, max_retries=1))
