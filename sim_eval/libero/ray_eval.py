@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from sim_eval.libero.evaluate import Job
+from sim_eval.libero.evaluate import Job, consecutive
 
 DEFAULT_BLOCK = 10  # rollouts per block: short enough to spread a 10-task x 100 evaluation over many actors
 
@@ -59,16 +59,7 @@ def blocks_of(key: str, initargs: tuple, jobs: list[Job], size: int = DEFAULT_BL
     """``jobs`` cut into blocks of at most ``size`` consecutive rollouts of one task, in order (pure)."""
     if size < 1:
         raise ValueError(f"block={size}: give at least 1 rollout per block")
-    out: list[Block] = []
-    run: list[Job] = []
-    for job in jobs:
-        if run and (job.task_id != run[-1].task_id or job.index != run[-1].index + 1 or len(run) == size):
-            out.append(Block(key, initargs, tuple(run)))
-            run = []
-        run.append(job)
-    if run:
-        out.append(Block(key, initargs, tuple(run)))
-    return out
+    return [Block(key, initargs, tuple(run)) for run in consecutive(jobs, size)]
 
 
 def worker_name() -> str:
