@@ -79,7 +79,8 @@ def child_ours(a: dict, workers: int) -> dict:
 
 def child_ray(a: dict) -> dict:
     from ars.common.config import compose
-    from sim_eval.libero.ray_sweep import CheckpointEval, Settings, run_all
+    from sim_eval.libero.checkpoint_eval import CheckpointEval, Settings
+    from sim_eval.libero.ray_sweep import run_all
     from sim_eval.libero.suites import get_suite
 
     ray_cfg = compose(["ray.local_cpus=2", "ray.eval.actors=2", "ray.eval.num_cpus=1"]).ray

@@ -18,43 +18,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from sim_eval.libero.checkpoint_eval import CheckpointEval, Settings
 from sim_eval.libero.evaluate import finished_result, plan, result_path, write_result
-from sim_eval.libero.ray_eval import DEFAULT_BLOCK, CheckpointsFailed, RayEvaluator, blocks_of
-from sim_eval.libero.suites import Suite
-
-
-@dataclass(frozen=True)
-class Settings:
-    """What every checkpoint of a sweep is evaluated with (as ``sim_eval.libero.evaluate``'s keys)."""
-
-    suite: Suite
-    rollouts: int
-    tasks: list[int] | None
-    seed: int
-    max_steps: int  # 0 = the suite's
-    videos: int
-    image_size: int
-    block: int = DEFAULT_BLOCK
-
-
-@dataclass(frozen=True)
-class CheckpointEval:
-    """One checkpoint to evaluate into ``out/step_<step>.json`` (rollouts under ``out/step_<step>/``)."""
-
-    checkpoint: Path
-    out: Path
-    method: str
-    train_seed: int
-    step: int
-    extra: dict = field(default_factory=dict)
-
-    @property
-    def path(self) -> Path:
-        return Path(self.out) / f"step_{self.step}.json"
-
-    @property
-    def work(self) -> Path:
-        return Path(self.out) / f"step_{self.step}"
+from sim_eval.libero.ray_eval import CheckpointsFailed, RayEvaluator, blocks_of
 
 
 @dataclass

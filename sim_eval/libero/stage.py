@@ -30,6 +30,7 @@ from sim_eval.run_files import (
 
 def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     from sim_eval.aggregate import plot
+    from sim_eval.libero.checkpoint_eval import CheckpointEval, Settings, evaluate_local
     from sim_eval.libero.evaluate import parse_tasks
     from sim_eval.libero.runtime import prepare
     from sim_eval.libero.suites import get_suite
@@ -45,16 +46,16 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     where = results_root / method / f"seed_{seed}"
     extra = {"retained": retained_ratio(curated_dir(cfg, run_dir)), "run": str(run_dir)}
     steps = checkpoint_steps(sorted(found), lib.every, e.checkpoints)
+    settings = Settings(
+        suite, lib.rollouts, tasks, e.seed, lib.max_steps, lib.videos, lib.image_size, lib.block
+    )
+    items = [CheckpointEval(found[s], where, method, seed, s, extra) for s in steps]
     if e.executor == "ray":
-        from sim_eval.libero.ray_sweep import CheckpointEval, Settings, run_all
+        from sim_eval.libero.ray_sweep import run_all
 
-        settings = Settings(
-            suite, lib.rollouts, tasks, e.seed, lib.max_steps, lib.videos, lib.image_size, lib.block
-        )
-        items = [CheckpointEval(found[s], where, method, seed, s, extra) for s in steps]
         results = run_all(cfg.ray, settings, items, cfg.progress_bars)
     else:
-        results = [_evaluate_local(cfg, found[s], where, suite, tasks, method, seed, s, extra) for s in steps]
+        results = [evaluate_local(i, settings, lib.workers, cfg.progress_bars)[0] for i in items]
     checkpoints = [
         {"step": r["step"], "episodes": r["n_rollouts"], "success_rate": r["mean_success"]} for r in results
     ]
@@ -77,32 +78,6 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
 
     atomic.write_json(out / "summary.json", summary)
     return {**summary, "markdown": _markdown(summary)}
-
-
-def _evaluate_local(
-    cfg: Any, ckpt: Path, where: Path, suite: Any, tasks: Any, method: str, seed: int, step: int, extra: dict
-) -> dict:
-    from sim_eval.libero.evaluate import evaluate_checkpoint
-
-    lib = cfg.eval.libero
-    r, _ = evaluate_checkpoint(
-        ckpt,
-        where,
-        suite,
-        rollouts=lib.rollouts,
-        tasks=tasks,
-        workers=lib.workers,
-        seed=cfg.eval.seed,
-        max_steps=lib.max_steps,
-        videos=lib.videos,
-        image_size=lib.image_size,
-        method=method,
-        train_seed=seed,
-        step=step,
-        extra=extra,
-        progress=cfg.progress_bars,
-    )
-    return r
 
 
 def _markdown(s: dict[str, Any]) -> str:

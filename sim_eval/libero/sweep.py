@@ -109,9 +109,9 @@ def ray_config(overrides: list[str]) -> Any:
 
 def main(argv: list[str]) -> int:
     from ars.common.config import ConfigError
+    from sim_eval.libero.checkpoint_eval import Settings
     from sim_eval.libero.evaluate import parse_tasks
     from sim_eval.libero.ray_eval import DEFAULT_BLOCK
-    from sim_eval.libero.ray_sweep import Settings
     from sim_eval.libero.runtime import LiberoUnavailable, prepare
     from sim_eval.libero.suites import get_suite
 
@@ -179,7 +179,7 @@ def main(argv: list[str]) -> int:
 
 
 def _item(p: Pending, results: Path) -> Any:
-    from sim_eval.libero.ray_sweep import CheckpointEval
+    from sim_eval.libero.checkpoint_eval import CheckpointEval
 
     run = run_of(p)
     extra = {"retained": retained_ratio(run), "run": str(run)}
@@ -187,31 +187,15 @@ def _item(p: Pending, results: Path) -> Any:
 
 
 def _sweep_local(a: dict, runs: Path, results: Path, settings: Any) -> int:
-    from sim_eval.libero.evaluate import evaluate_checkpoint
+    from sim_eval.libero.checkpoint_eval import evaluate_local
 
     aggregated: set[Path] = set()
     while True:
         todo = pending(runs, results, a["every"])
         for p in todo:
             print(f"evaluating {p.method} seed {p.seed} step {p.step}: {p.checkpoint}")
-            item = _item(p, results)
             try:
-                r, path = evaluate_checkpoint(
-                    p.checkpoint,
-                    item.out,
-                    settings.suite,
-                    rollouts=settings.rollouts,
-                    tasks=settings.tasks,
-                    workers=a["workers"],
-                    seed=settings.seed,
-                    max_steps=settings.max_steps,
-                    videos=settings.videos,
-                    image_size=settings.image_size,
-                    method=p.method,
-                    train_seed=p.seed,
-                    step=p.step,
-                    extra=item.extra,
-                )
+                r, path = evaluate_local(_item(p, results), settings, a["workers"])
             except ValueError as e:
                 print(f"error: {e}", file=sys.stderr)
                 return 2
