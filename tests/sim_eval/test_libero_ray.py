@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import pytest
+from ray_procs import actor_pids
 
 from sim_eval.libero.evaluate import Job
 from sim_eval.libero.ray_eval import blocks_of
@@ -59,18 +60,6 @@ def test_an_unreachable_ray_address_is_named_at_once(tmp_path, capsys):
         f"cannot reach the Ray cluster at ray.address='127.0.0.1:{port}'" in err and "ray start --head" in err
     )
     assert time.monotonic() - t0 < 30  # not Ray's minutes of retries
-
-
-def _actor_pids() -> list[int]:
-    pids = []
-    for d in Path("/proc").iterdir():
-        if d.name.isdigit():
-            try:
-                if b"ray::EvalActor" in (d / "cmdline").read_bytes():
-                    pids.append(int(d.name))
-            except OSError:
-                continue
-    return pids
 
 
 def _files(root: Path) -> dict[str, int]:
@@ -137,7 +126,7 @@ def test_watch_on_ray_survives_a_killed_actor_picks_up_new_checkpoints_and_names
             proc,
             log,
         )
-        pids = _wait_for("a Ray evaluation actor", _actor_pids, proc, log)
+        pids = _wait_for("a Ray evaluation actor", lambda: actor_pids("EvalActor"), proc, log)
         os.kill(pids[0], signal.SIGKILL)
         # a checkpoint written after the watcher started, and the end of training
         save_tiny_act(ckpts / "000004" / "pretrained_model")

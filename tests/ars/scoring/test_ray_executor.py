@@ -14,6 +14,7 @@ import pytest
 from ars_player import ars_reply
 from factories import TASK_A, make_dataset
 from loopback_server import ScriptedOpenAIServer
+from ray_procs import actor_pids
 
 pytest.importorskip("ray")
 pytestmark = pytest.mark.slow
@@ -62,18 +63,6 @@ def _scores(tmp_path: Path) -> dict[str, tuple[int, dict]]:
     }
 
 
-def _actor_pids() -> list[int]:
-    pids = []
-    for d in Path("/proc").iterdir():
-        if d.name.isdigit():
-            try:
-                if b"ray::ScoringActor" in (d / "cmdline").read_bytes():
-                    pids.append(int(d.name))
-            except OSError:
-                continue
-    return pids
-
-
 def test_ray_scoring_survives_a_killed_actor_and_shares_the_cache_with_local_runs(rollouts, tmp_path):
     from ars.scoring import stage_curate
 
@@ -89,7 +78,7 @@ def test_ray_scoring_survives_a_killed_actor_and_shares_the_cache_with_local_run
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline:
             done = _scores(tmp_path)
-            pids = _actor_pids()
+            pids = actor_pids("ScoringActor")
             if len(done) >= 1 and pids:
                 killed["before"] = done
                 os.kill(pids[0], signal.SIGKILL)
