@@ -89,10 +89,10 @@ def main(cfg: DictConfig) -> None:
     from policy.distributed import DistributedError
     from policy.env_state import EnvStateError
     from policy.sampler import SamplerError
-    from sim_eval.libero.ray_eval import RayEvalError
     from sim_eval.libero.runtime import LiberoUnavailable
     from sim_eval.maniskill.banks import BankError
     from sim_eval.maniskill.checkpoint_eval import ResultsError
+    from sim_eval.ray_pool import RayEvalError
 
     try:
         validate(cfg)

@@ -19,11 +19,6 @@ def validate(cfg: Any) -> None:
     check_choice("eval.checkpoints", e.checkpoints, ("all", "last"))
     check_choice("eval.executor", e.executor, ("local", "ray"))
     if e.executor == "ray":
-        if e.kind != "libero":
-            raise ConfigError(
-                f"eval.executor=ray runs eval.kind=libero only (got eval.kind={e.kind}); the ManiSkill "
-                "evaluation runs locally: use eval.executor=local"
-            )
         from ars.common.ray_cluster import validate_ray
 
         validate_ray(cfg.ray, "eval")
@@ -34,7 +29,7 @@ def validate(cfg: Any) -> None:
         for key in ("max_steps", "videos"):
             if e.libero[key] < 0:
                 raise ConfigError(f"eval.libero.{key} must be >= 0, got {e.libero[key]}")
-    for key in ("n_episodes", "max_steps"):
+    for key in ("n_episodes", "max_steps", "block"):
         if e[key] < 1:
             raise ConfigError(f"eval.{key} must be >= 1, got {e[key]}")
     if e.n_videos < 0:

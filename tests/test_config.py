@@ -140,7 +140,11 @@ def test_lerobot_dataset_config_needs_a_root():
         (["curation.max_infra_runs=0"], r"curation.max_infra_runs must be >= 1"),
         (["curation.endpoint_check=full"], r"curation.endpoint_check='full' is not valid; choose one of"),
         (["stages=[curate,train,evaluate]", "eval.executor=slurm"], r"eval.executor='slurm' is not valid"),
-        (["stages=[curate,train,evaluate]", "eval.executor=ray"], r"eval.executor=ray runs eval.kind=libero"),
+        (
+            ["stages=[curate,train,evaluate]", "eval.executor=ray", "ray.eval.num_cpus=-1"],
+            r"ray.eval.num_cpus",
+        ),
+        (["stages=[curate,train,evaluate]", "eval.block=0"], r"eval.block must be >= 1, got 0"),
         (
             ["stages=[curate,train,evaluate]", "eval.kind=libero", "eval.executor=ray", "ray.eval.actors=0"],
             r"ray.eval.actors must be >= 1",

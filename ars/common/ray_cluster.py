@@ -79,3 +79,40 @@ def connect(ray_cfg: Any) -> Any:
         ) from None
     log.info("Ray: %s", ray.cluster_resources())
     return ray
+
+
+def fitting_actors(ray: Any, use: str, wanted: int, num_cpus: float, num_gpus: float) -> int:
+    """How many of ``wanted`` actors asking ``num_cpus``/``num_gpus`` each the cluster holds at once now.
+
+    An actor Ray cannot place waits for resources forever, and so would the work handed to it; so the pool
+    is cut to what fits (with a warning naming ``ray.<use>.actors``), and a cluster where not one actor fits
+    is a ConfigError naming the keys. Nodes of an autoscaling cluster must be up before the run starts.
+    """
+    if wanted < 1:
+        return 0
+    total = ray.cluster_resources()
+    cpus, gpus = float(total.get("CPU", 0)), float(total.get("GPU", 0))
+    n = int(wanted)
+    if num_cpus > 0:
+        n = min(n, int(cpus // num_cpus + 1e-9))
+    if num_gpus > 0:
+        n = min(n, int(gpus // num_gpus + 1e-9))
+    if n < 1:
+        raise ConfigError(
+            f"the Ray cluster has {cpus:g} CPUs and {gpus:g} GPUs, and one ray.{use} actor asks for "
+            f"ray.{use}.num_cpus={num_cpus:g} and ray.{use}.num_gpus={num_gpus:g}: lower them or add nodes"
+        )
+    if n < wanted:
+        log.warning(
+            "ray.%s.actors=%d, but the Ray cluster (%g CPUs, %g GPUs) holds only %d actors of "
+            "num_cpus=%g, num_gpus=%g at once: starting %d",
+            use,
+            wanted,
+            cpus,
+            gpus,
+            n,
+            num_cpus,
+            num_gpus,
+            n,
+        )
+    return n

@@ -106,11 +106,12 @@ def score_on_ray(
     """Scores for ``keys`` (index order), those in ``left`` (not final in the cache: the caller has just
     read it) scored on Ray actors; raises
     ``ScoringStopped`` when every endpoint went out of rotation, ``TrajectoryError`` for bad data."""
-    from ars.common.ray_cluster import connect
+    from ars.common.ray_cluster import connect, fitting_actors
     from ars.scoring.ray_health import HealthBoard
 
     ray = connect(cfg.ray)
-    n = min(cfg.ray.scoring.actors, len(left))
+    sc = cfg.ray.scoring
+    n = fitting_actors(ray, "scoring", min(sc.actors, len(left)), sc.num_cpus, sc.num_gpus)
     endpoints = getattr(scorer, "endpoints", None)
     run = uuid.uuid4().hex[:8]
     board, board_name = None, None

@@ -20,7 +20,8 @@ from typing import Any
 
 from sim_eval.libero.checkpoint_eval import CheckpointEval, Settings
 from sim_eval.libero.evaluate import finished_result, plan, result_path, write_result
-from sim_eval.libero.ray_eval import CheckpointsFailed, RayEvaluator, blocks_of
+from sim_eval.libero.ray_eval import EvalActor, blocks_of
+from sim_eval.ray_pool import CheckpointsFailed, RayEvaluator
 
 
 @dataclass
@@ -144,7 +145,7 @@ def run_all(
     outcomes: dict[str, Outcome] = {}
     bar = None
     try:
-        with RayEvaluator(ray_cfg) as evaluator:
+        with RayEvaluator(ray_cfg, EvalActor) as evaluator:
             bar = progress_bar(
                 total=0, desc=f"LIBERO {settings.suite.name} (Ray)", unit="rollout", disable=not progress
             )

@@ -212,15 +212,16 @@ def _sweep_ray(a: dict, runs: Path, results: Path, settings: Any, ray_cfg: Any) 
     join the pool as they appear, and a run is aggregated once its training ended and all its checkpoints
     have results. Returns 1 when some checkpoint failed (named on stderr), else 0."""
     from ars.common.progress import progress_bar
-    from sim_eval.libero.ray_eval import RayEvalError, RayEvaluator
+    from sim_eval.libero.ray_eval import EvalActor
     from sim_eval.libero.ray_sweep import RaySweep
+    from sim_eval.ray_pool import RayEvalError, RayEvaluator
 
     failed: dict[str, str] = {}
     aggregated: set[Path] = set()
     done = 0
     bar = None
     try:
-        with RayEvaluator(ray_cfg) as evaluator:
+        with RayEvaluator(ray_cfg, EvalActor) as evaluator:
             bar = progress_bar(total=0, desc=f"LIBERO {settings.suite.name} (Ray)", unit="rollout")
             sweep = RaySweep(evaluator, settings, on_rollouts=bar.update)
             while True:

@@ -2,14 +2,16 @@
 and write the result in the layout `sim_eval.aggregate` reads.
 
 States are ``(state id, reset seed)`` pairs: a bank's states (``banks.py``) or evaluation seeds
-``eval_seed(seed, i)`` with id i. Each finished episode is appended to ``<folder>/<step>.jsonl`` as it
-ends, so a killed evaluation resumes at the next state and never reruns a finished one.
+``eval_seed(seed, i)`` with id i. Each finished episode is written atomically to its own file in the
+checkpoint's episode folder (``episode_path``) as it ends, so a killed evaluation resumes at the next
+state and never reruns a finished one, whichever worker or machine (``eval.executor=ray``) ran it.
 """
 
 from __future__ import annotations
 
 import json
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -20,25 +22,97 @@ class ResultsError(ValueError):
     """A results folder holding results made with other settings; nothing is overwritten."""
 
 
-def finished_episodes(path: Path) -> dict[int, dict]:
-    """Episodes already in a per-checkpoint JSON-lines file, by state id (a torn last line is ignored)."""
+def episode_path(folder: Path, state: int) -> Path:
+    """``<folder>/state_<id>.json``: one finished episode, written atomically (any worker, any machine)."""
+    return Path(folder) / f"state_{int(state):06d}.json"
+
+
+def finished_episodes(folder: Path) -> dict[int, dict]:
+    """Episodes already finished for one checkpoint, by state id: the per-episode files in ``folder``, and
+    the lines of ``<folder>.jsonl`` that earlier versions appended (a torn last line there is ignored)."""
+    folder = Path(folder)
     done: dict[int, dict] = {}
-    if not path.is_file():
-        return done
-    for line in path.read_text().splitlines():
-        try:
-            e = json.loads(line)
-        except json.JSONDecodeError:
-            continue
-        done[int(e["state"])] = e
+    legacy = folder.with_name(folder.name + ".jsonl")
+    if legacy.is_file():
+        for line in legacy.read_text().splitlines():
+            try:
+                e = json.loads(line)
+            except json.JSONDecodeError:
+                continue
+            done[int(e["state"])] = e
+    if folder.is_dir():
+        for f in folder.glob("state_*.json"):
+            e = json.loads(f.read_text())  # written atomically: never torn
+            done[int(e["state"])] = e
     return done
+
+
+@dataclass
+class LoadedPolicy:
+    """A checkpoint's LeRobot policy with its pre- and postprocessor (``policy_rollout.load_policy``)."""
+
+    path: Path
+    policy: Any
+    pre: Any
+    post: Any
+
+    @classmethod
+    def load(cls, pretrained: Path) -> LoadedPolicy:
+        from sim_eval.maniskill.policy_rollout import load_policy
+
+        return cls(Path(pretrained), *load_policy(pretrained))
+
+
+def run_states(
+    env: Any,
+    loaded: LoadedPolicy,
+    states: list[tuple[int, int]],
+    folder: Path,
+    state_key: str,
+    env_state_keys: list[str],
+    max_steps: int,
+    videos: dict[int, Path] | None = None,
+    fps: int = 10,
+    on_episode: Any = None,
+) -> dict:
+    """Roll ``loaded`` out from every state of ``states`` without a file in ``folder`` yet, writing each
+    episode's file as it ends; returns the timing of this call (seconds, env steps, episodes run).
+    ``videos`` maps state ids to the video file to write."""
+    from sim_eval.maniskill.policy_rollout import run_episode
+
+    done = finished_episodes(folder)
+    todo = [(i, s) for i, s in states if i not in done]
+    timing = {"seconds": 0.0, "env_steps": 0, "episodes": len(todo)}
+    t0 = time.perf_counter()
+    for state, seed in todo:
+        video = (videos or {}).get(state)
+        ok, steps = run_episode(
+            env,
+            loaded.policy,
+            loaded.pre,
+            loaded.post,
+            seed,
+            state_key,
+            env_state_keys,
+            max_steps,
+            video,
+            fps,
+        )
+        e = {"state": state, "seed": seed, "success": bool(ok), "steps": int(steps)}
+        e["video"] = str(video) if video else None
+        atomic.write_json(episode_path(folder, state), e)
+        timing["env_steps"] += int(steps)
+        if on_episode is not None:
+            on_episode(e)
+    timing["seconds"] = round(time.perf_counter() - t0, 3)
+    return timing
 
 
 def evaluate_states(
     env: Any,
     pretrained: Path,
     states: list[tuple[int, int]],
-    journal: Path,
+    folder: Path,
     state_key: str,
     env_state_keys: list[str],
     max_steps: int,
@@ -46,33 +120,25 @@ def evaluate_states(
     fps: int = 10,
     on_episode: Any = None,
 ) -> tuple[list[dict], dict]:
-    """Roll the checkpoint out from every state not in ``journal`` yet; returns (episodes in state order,
-    timing of this call: seconds and env steps). ``videos`` maps state ids to the video file to write."""
-    from sim_eval.maniskill.policy_rollout import load_policy, run_episode
+    """Roll the checkpoint out from every state not finished in ``folder`` yet (``run_states``); returns
+    (episodes in state order, timing of this call: seconds and env steps)."""
+    done = finished_episodes(folder)
+    timing = {"seconds": 0.0, "env_steps": 0, "episodes": 0}
+    if any(i not in done for i, _ in states):
+        loaded = LoadedPolicy.load(pretrained)
+        timing = run_states(
+            env, loaded, states, folder, state_key, env_state_keys, max_steps, videos, fps, on_episode
+        )
+    return collect_episodes(folder, states), timing
 
-    done = finished_episodes(journal)
-    todo = [(i, s) for i, s in states if i not in done]
-    timing = {"seconds": 0.0, "env_steps": 0, "episodes": len(todo)}
-    if todo:
-        policy, pre, post = load_policy(pretrained)
-        journal.parent.mkdir(parents=True, exist_ok=True)
-        t0 = time.perf_counter()
-        with open(journal, "a") as f:
-            for state, seed in todo:
-                video = (videos or {}).get(state)
-                ok, steps = run_episode(
-                    env, policy, pre, post, seed, state_key, env_state_keys, max_steps, video, fps
-                )
-                e = {"state": state, "seed": seed, "success": bool(ok), "steps": int(steps)}
-                e["video"] = str(video) if video else None
-                f.write(json.dumps(e) + "\n")
-                f.flush()
-                done[state] = e
-                timing["env_steps"] += int(steps)
-                if on_episode is not None:
-                    on_episode(e)
-        timing["seconds"] = round(time.perf_counter() - t0, 3)
-    return [done[i] for i, _ in states], timing
+
+def collect_episodes(folder: Path, states: list[tuple[int, int]]) -> list[dict]:
+    """The finished episodes of ``states``, in state order; KeyError naming the first missing state."""
+    done = finished_episodes(folder)
+    missing = [i for i, _ in states if i not in done]
+    if missing:
+        raise KeyError(f"{folder}: no result for state {missing[0]} ({len(missing)} missing)")
+    return [done[i] for i, _ in states]
 
 
 def layout_result(

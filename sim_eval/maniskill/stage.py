@@ -9,6 +9,8 @@ skips finished checkpoints), ``videos/<step>_ep<i>.mp4`` for the first few episo
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -18,14 +20,29 @@ from sim_eval.checkpoint_results import best_checkpoint, summarize
 from sim_eval.run_files import checkpoints_dir, curated_dir, retained_ratio
 
 
+@dataclass
+class _Pending:
+    """A checkpoint still to evaluate (or to finish: some of its episodes may have their files)."""
+
+    ckpt: Path
+    step: int
+    path: Path  # results/<step>.json
+    layout: Path | None  # the aggregate layout's step_<n>.json, when eval.results is set
+    folder: Path  # episodes/<step>_<key>/: one file per finished episode
+    videos: dict[int, Path]
+
+    @property
+    def key(self) -> str:
+        return f"step {self.step}"
+
+
 def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     from sim_eval.maniskill.checkpoint_eval import (
         check_results_folder,
-        evaluate_states,
+        collect_episodes,
         layout_result,
         write_result,
     )
-    from sim_eval.maniskill.features import FPS
 
     e = cfg.eval
     out = Path(run_dir) / "evaluate"
@@ -40,8 +57,8 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
         "bank": bank.name if bank else None,
         "run_dir": str(run_dir),
     }
-    env = None
     results = []
+    pending: list[_Pending] = []
     total = len(ckpts) * len(states)
     bar = progress_bar(total=total, desc="evaluating", unit="ep", disable=not cfg.progress_bars)
     for ckpt in ckpts:
@@ -55,52 +72,38 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
             results.append(old)
             bar.update(len(states))
             continue
-        if env is None:
-            from sim_eval.maniskill.scene import make_env
-
-            env = make_env(cfg.dataset.build.image_size)
         videos = {i: out / "videos" / f"{ckpt.name}_ep{i}.mp4" for i, _ in states[: e.n_videos]}
-        ok = [0]
+        folder = out / "episodes" / f"{ckpt.name}_{key}"
+        bar.update(len(_done(folder, states)))
+        pending.append(_Pending(ckpt, step, path, layout, folder, videos))
 
-        def tick(ep: dict, ok: list = ok, step: int = step) -> None:
-            ok[0] += ep["success"]
-            bar.update(1)
-            bar.set_postfix(step=step, ok=ok[0], refresh=False)
-
-        journal = out / "episodes" / f"{ckpt.name}_{key}.jsonl"
-        bar.update(sum(1 for _ in _done(journal, states)))
-        episodes, timing = evaluate_states(
-            env,
-            ckpt / "pretrained_model",
-            states,
-            journal,
-            cfg.policy.state_key,
-            list(cfg.policy.env_state_keys),
-            e.max_steps,
-            videos,
-            FPS,
-            tick,
-        )
+    def finish(p: _Pending, timing: dict) -> None:
+        """Write the result of ``p`` from its episode files (every state has one)."""
+        episodes = collect_episodes(p.folder, states)
         detail = [{**ep, "index": k} for k, ep in enumerate(episodes)]
         result = {
-            **summarize(detail, step),
-            "checkpoint": str(ckpt),
+            **summarize(detail, p.step),
+            "checkpoint": str(p.ckpt),
             "episodes_detail": detail,
             "timing": timing,
             "settings": settings,
         }
-        atomic.write_json(path, result)
-        if layout is not None:
-            check_results_folder(layout, settings)
+        atomic.write_json(p.path, result)
+        if p.layout is not None:
+            check_results_folder(p.layout, settings)
             method = cfg.curation.name
             write_result(
-                layout,
-                layout_result(method, cfg.seed, step, episodes, settings, {**extra, "timing": timing}),
+                p.layout,
+                layout_result(method, cfg.seed, p.step, episodes, settings, {**extra, "timing": timing}),
             )
         results.append(result)
+
+    errors = (_evaluate_ray if e.executor == "ray" else _evaluate_local)(cfg, pending, states, bar, finish)
     bar.close()
-    if env is not None:
-        env.close()
+    if errors:
+        from sim_eval.maniskill.ray_eval import failed
+
+        raise failed(errors, len(ckpts))
     results.sort(key=lambda r: r["step"])
     best = best_checkpoint(results)
     import pandas as pd
@@ -124,6 +127,90 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     }
     atomic.write_json(out / "summary.json", summary)
     return {**summary, "markdown": _markdown(summary, out)}
+
+
+def _evaluate_local(
+    cfg: Any, pending: list[_Pending], states: list[tuple[int, int]], bar: Any, finish: Callable
+) -> dict[str, str]:
+    """Evaluate ``pending`` one after the other in one scene of this process, ``finish(pending, timing)``
+    as each ends; no failures to return (an error is raised)."""
+    from sim_eval.maniskill.checkpoint_eval import evaluate_states
+    from sim_eval.maniskill.features import FPS
+
+    env = None
+    try:
+        for p in pending:
+            if len(_done(p.folder, states)) == len(states):
+                finish(p, {"seconds": 0.0, "env_steps": 0, "episodes": 0})
+                continue
+            if env is None:
+                from sim_eval.maniskill.scene import make_env
+
+                env = make_env(cfg.dataset.build.image_size)
+            ok = [0]
+
+            def tick(ep: dict, ok: list = ok, step: int = p.step) -> None:
+                ok[0] += ep["success"]
+                bar.update(1)
+                bar.set_postfix(step=step, ok=ok[0], refresh=False)
+
+            _, timing = evaluate_states(
+                env,
+                p.ckpt / "pretrained_model",
+                states,
+                p.folder,
+                cfg.policy.state_key,
+                list(cfg.policy.env_state_keys),
+                cfg.eval.max_steps,
+                p.videos,
+                FPS,
+                tick,
+            )
+            finish(p, timing)
+    finally:
+        if env is not None:
+            env.close()
+    return {}
+
+
+def _evaluate_ray(
+    cfg: Any, pending: list[_Pending], states: list[tuple[int, int]], bar: Any, finish: Callable
+) -> dict[str, str]:
+    """Evaluate ``pending`` on Ray actors, blocks of ``eval.block`` states of every checkpoint in flight at
+    once, ``finish(pending, timing)`` as each checkpoint's last block is in (timing in actor seconds);
+    returns the first failure of each failed checkpoint, by ``_Pending.key``."""
+    from sim_eval.maniskill.features import FPS
+    from sim_eval.maniskill.ray_eval import blocks_of, evaluate_all
+
+    blocks = []
+    for p in pending:
+        done = _done(p.folder, states)
+        todo = [(i, s) for i, s in states if i not in done]
+        if not todo:
+            finish(p, {"seconds": 0.0, "env_steps": 0, "episodes": 0})
+            continue
+        blocks += blocks_of(
+            p.key,
+            todo,
+            cfg.eval.block,
+            pretrained=str(p.ckpt / "pretrained_model"),
+            folder=str(p.folder),
+            image_size=int(cfg.dataset.build.image_size),
+            state_key=cfg.policy.state_key,
+            env_state_keys=tuple(cfg.policy.env_state_keys),
+            max_steps=int(cfg.eval.max_steps),
+            videos=tuple((i, str(v)) for i, v in p.videos.items()),
+            fps=FPS,
+        )
+    if not blocks:
+        return {}
+    by_key = {p.key: p for p in pending}
+
+    def tick(answer: dict) -> None:
+        if "timing" in answer:
+            bar.update(answer["n"])
+
+    return evaluate_all(cfg.ray, blocks, tick, lambda key, timing: finish(by_key[key], timing))
 
 
 def eval_states(cfg: Any) -> tuple[list[tuple[int, int]], Any]:
@@ -177,11 +264,12 @@ def _states_key(settings: dict | None) -> str | None:
     return hashlib.sha256(raw.encode()).hexdigest()[:10]
 
 
-def _done(journal: Path, states: list[tuple[int, int]]) -> list[int]:
+def _done(folder: Path, states: list[tuple[int, int]]) -> set[int]:
+    """The states of ``states`` with a finished episode in ``folder``."""
     from sim_eval.maniskill.checkpoint_eval import finished_episodes
 
-    done = finished_episodes(journal)
-    return [i for i, _ in states if i in done]
+    done = finished_episodes(folder)
+    return {i for i, _ in states if i in done}
 
 
 def _plot(table: Any, path: Path) -> str:

@@ -75,12 +75,53 @@ def test_curate_train_evaluate_then_evaluate_alone_resumes(renderer, tiny_data, 
     merged = json.loads((run / "report.json").read_text())["stages"]
     assert list(merged)[:3] == ["curate", "train", "evaluate"] and merged["evaluate"]["best"] == ev["best"]
 
+    _evaluate_on_ray_matches_local(tiny_data, tmp_path, run)
+
     # Other evaluation states never reuse finished results or episodes.
     third = _train(
         tiny_data, tmp_path, "run", "stages=[evaluate]", f"eval.from_run={run}", "eval.n_episodes=3"
     )
     assert third.returncode == 0, third.stderr[-3000:]
     assert json.loads(result.read_text())["episodes"] == 3
+
+
+def _evaluate_on_ray_matches_local(tiny_data, tmp_path, run):
+    """eval.executor=ray (a local Ray, 2 actors, a block per state) on a copy of the run's checkpoints in
+    which step 1 is corrupt: step 2's episodes are those of the local evaluation (an episode already
+    finished is not run again), step 1 is named with its worker and gets no result file."""
+    import shutil
+
+    src = tmp_path / "copy"
+    shutil.copytree(run / "train" / "checkpoints", src / "train" / "checkpoints")
+    (src / "train" / "checkpoints" / "000001" / "pretrained_model" / "model.safetensors").write_bytes(b"bad")
+    local = json.loads((run / "evaluate" / "results" / "000002.json").read_text())
+    episodes = next((run / "evaluate" / "episodes").glob("000002_*"))
+    shutil.copytree(episodes, tmp_path / "ray_run" / "evaluate" / "episodes" / episodes.name)
+    first = tmp_path / "ray_run" / "evaluate" / "episodes" / episodes.name / "state_000000.json"
+    before = first.stat().st_mtime_ns
+    first.with_name("state_000001.json").unlink()  # one episode to run: state 1
+    proc = _train(
+        tiny_data,
+        tmp_path,
+        "ray_run",
+        "stages=[evaluate]",
+        f"eval.from_run={src}",
+        "eval.executor=ray",
+        "ray.eval.actors=2",
+        "ray.local_cpus=2",
+        "eval.block=1",
+    )
+    assert proc.returncode == 2, proc.stderr[-3000:]
+    assert "1 of 2 checkpoint(s) could not be evaluated: step 1: cannot load" in proc.stderr
+    assert "000001/pretrained_model" in proc.stderr and "(worker " in proc.stderr
+    out = tmp_path / "ray_run" / "evaluate"
+    assert not (out / "results" / "000001.json").exists()
+    ray = json.loads((out / "results" / "000002.json").read_text())
+    keys = ("state", "seed", "success", "steps")
+    assert [{k: e[k] for k in keys} for e in ray["episodes_detail"]] == [
+        {k: e[k] for k in keys} for e in local["episodes_detail"]
+    ]
+    assert first.stat().st_mtime_ns == before and ray["timing"]["episodes"] == 1
 
 
 def test_train_alone_needs_an_earlier_curation(tiny_data, tmp_path):
