@@ -183,3 +183,29 @@ def test_episode_seeds_depend_on_seed_source_and_index() -> None:
     assert len(seeds) == 80 and episode_seed(0, "demo", 3) == episode_seed(0, "demo", 3)
     with pytest.raises(ValueError, match="source"):
         episode_seed(0, "teleop", 0)
+
+
+def test_finished_episodes_read_per_episode_files_and_old_journals(tmp_path: Path) -> None:
+    import json
+
+    from sim_eval.maniskill.checkpoint_eval import collect_episodes, episode_path, finished_episodes
+    from sim_eval.maniskill.ray_eval import blocks_of
+
+    folder = tmp_path / "000002_abc"
+    ep = {"seed": 9, "success": True, "steps": 3, "video": None}
+    journal = folder.with_name("000002_abc.jsonl")  # what earlier versions appended, a torn last line
+    journal.write_text(json.dumps({**ep, "state": 0}) + "\n" + '{"state": 1, "se')
+    folder.mkdir()
+    episode_path(folder, 2).write_text(json.dumps({**ep, "state": 2}))
+    assert sorted(finished_episodes(folder)) == [0, 2]
+    assert [e["state"] for e in collect_episodes(folder, [(2, 9), (0, 9)])] == [2, 0]
+    with pytest.raises(KeyError, match="no result for state 1"):
+        collect_episodes(folder, [(0, 9), (1, 9)])
+
+    states = [(i, 100 + i) for i in range(7)]
+    fields = dict(pretrained="p", folder="f", image_size=64, state_key="s", env_state_keys=(), max_steps=4)
+    blocks = blocks_of("step 2", states, 3, videos=((0, "v0.mp4"), (4, "v4.mp4")), **fields)
+    assert [b.states for b in blocks] == [tuple(states[0:3]), tuple(states[3:6]), tuple(states[6:])]
+    assert [b.videos for b in blocks] == [((0, "v0.mp4"),), ((4, "v4.mp4"),), ()]
+    with pytest.raises(ValueError, match="block=0"):
+        blocks_of("step 2", states, 0, **fields)
