@@ -82,6 +82,7 @@ def main(cfg: DictConfig) -> None:
     from ars.curation.rule_config import RuleError
     from ars.data.curve import CurveError
     from ars.data.trajectory import TrajectoryError
+    from ars.review.store import ReviewStoreError
     from ars.scorers import UnknownScorer
     from ars.scoring.errors import ScoringError
     from policy.build import PolicyConfigError
@@ -134,6 +135,7 @@ def main(cfg: DictConfig) -> None:
         ScoringError,
         RayEvalError,
         LiberoUnavailable,
+        ReviewStoreError,
     ) as e:
         print(f"error: {e}", file=sys.stderr)
         sys.exit(2)

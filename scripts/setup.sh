@@ -84,6 +84,25 @@ system_libraries() {
     say "mesa-vulkan-drivers now $(mesa_vulkan_version)"
 }
 
+browser() {
+    # The review page's tests drive Debian's Chromium through its chromedriver (Selenium never downloads one).
+    command -v dpkg-query >/dev/null 2>&1 || { say "not a Debian system: install Chromium and its chromedriver for the review page tests"; return 0; }
+    local missing=()
+    for p in chromium chromium-driver; do
+        dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+    done
+    [ ${#missing[@]} -eq 0 ] && return 0
+    if [ "$(id -u)" != 0 ]; then
+        say "MISSING ${missing[*]} (the review page's browser tests); as root run:"
+        say "  apt-get install -y ${missing[*]}"
+        say "continuing without them: browser tests will skip (and fail under CI=true)"
+        return 0
+    fi
+    say "installing ${missing[*]} with apt-get"
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" >/dev/null \
+        || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" >/dev/null; }
+}
+
 python_env() {
     local py
     if ! py="$(find_python312)"; then
@@ -125,4 +144,5 @@ libero_packages() {
 }
 
 system_libraries
+browser
 python_env

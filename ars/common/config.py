@@ -98,6 +98,8 @@ class CurationCfg:
     executor: str = "local"  # local (this process) | ray (actors over a Ray cluster: see the `ray` group)
     lease_ttl_s: float = 600.0  # a worker's episode lease expires this long after its last heartbeat
     plot_episodes: int = 6
+    # A review store (python -m ars.review): its decisions overlay the cached scores, nothing is rescored
+    review: str | None = None
 
 
 @dataclass

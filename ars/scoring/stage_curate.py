@@ -57,6 +57,11 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
         t_score = time.perf_counter()
         scores = score_configured(cfg, to_score, trajs.__getitem__, scorer, cache)
         scoring_s = time.perf_counter() - t_score
+    review = None
+    if c.review:
+        review, scores = _apply_review(cfg, trajs, scores)
+        keys = [k for k in keys if k not in review["excluded_keys"]]
+        to_score = [k for k in to_score if k not in review["excluded_keys"]]
 
     curves, failed, unscored_demos, unscored_roll, rows, score_log = [], [], [], [], [], []
     scale = None
@@ -147,6 +152,8 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     }
     summary["diagnostics"] = progress_diagnostics(curves, rule.horizon)
     summary["seconds"] = {"scoring": round(scoring_s, 2), "episodes_scored": len(to_score)}
+    if review is not None:
+        summary["review"] = {k: v for k, v in review.items() if k != "excluded_keys"}
     agentic = [scores[k] for k in to_score if k in scores and scores[k].trace]
     if agentic:
         summary["ars_usage"] = usage_table(agentic)
@@ -164,6 +171,27 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     for w in summary["warnings"]:
         log.warning(w)
     return {**summary, "markdown": _markdown(summary, out)}
+
+
+def _apply_review(cfg: Any, trajs: dict, scores: dict) -> tuple[dict, dict]:
+    """(what the review store changed, scores with its corrections): ``curation.review``'s decisions."""
+    from ars.review.overlay import overlay
+    from ars.review.store import ReviewStore, ReviewStoreError, dataset_identity
+
+    path = Path(cfg.curation.review)
+    if not path.is_file():
+        raise ReviewStoreError(
+            f"curation.review={path}: no review store there; make one with `python -m ars.review run=<run>`"
+        )
+    store = ReviewStore(
+        path, dataset_identity(str(cfg.dataset.name), [str(d.name) for d in cfg.dataset.datasets])
+    )
+    revision = store.revision()
+    o = overlay(store.current(), trajs, scores)
+    info = {"store": str(path.resolve()), "revision": revision, **o.counts, "excluded_keys": o.excluded}
+    info["excluded_episodes"] = sorted(k.index for k in o.excluded)
+    log.info("review store %s (revision %d): %s", path, revision, o.counts)
+    return info, o.scores
 
 
 def require_completion(scores: dict, to_score: list, minimum: float) -> None:
@@ -255,6 +283,13 @@ def _markdown(s: dict[str, Any], out: Path) -> str:
                 f"| {b['bin']} | [{b['low']:.3f}, {b['high']:.3f}{close} | {b['candidates']} | {b['kept']} "
                 f"| {thr} | {b['tied_dropped']} |"
             )
+    if s.get("review"):
+        r = s["review"]
+        lines.append(
+            f"- Review store `{r['store']}` (revision {r['revision']}): {r['correct']} curve(s) corrected, "
+            f"{r['exclude']} episode(s) excluded, {r['accept']} accepted, {r['stale']} stale decision(s) "
+            "ignored (made on other data)"
+        )
     for w in s["warnings"]:
         lines.append(f"- WARNING: {w}")
     if s.get("ars_usage"):
