@@ -82,7 +82,7 @@ def main(cfg: DictConfig) -> None:
     from ars.curation.rule_config import RuleError
     from ars.data.curve import CurveError
     from ars.data.trajectory import TrajectoryError
-    from ars.review.store import ReviewStoreError
+    from ars.curation.review_store import ReviewStoreError
     from ars.scorers import UnknownScorer
     from ars.scoring.errors import ScoringError
     from policy.build import PolicyConfigError

@@ -25,6 +25,7 @@ RANKS = {
     "ars.reports": 5,
     "ars.scoring": 6,
     "ars": 7,  # the package docstring/API and the thin command lines at the top of ars/
+    "ars.review": 7,  # the review web application (reads runs through ars.scoring)
     "policy": 8,
     "sim_eval": 9,
 }

@@ -33,8 +33,8 @@ def is_loopback(host: str) -> bool:
 
 def open_review(run: Path, db: str = "", compare: str = "") -> tuple:
     """(RunData, ReviewStore) of ``run``; RunDataError / ReviewStoreError name what is wrong."""
+    from ars.curation.review_store import ReviewStore, dataset_identity
     from ars.review.run_data import RunData
-    from ars.review.store import ReviewStore, dataset_identity
 
     data = RunData.load(run, Path(compare) if compare else None)
     identity = dataset_identity(str(data.cfg.dataset.name), [str(d.name) for d in data.cfg.dataset.datasets])
@@ -43,8 +43,8 @@ def open_review(run: Path, db: str = "", compare: str = "") -> tuple:
 
 
 def main(argv: list[str]) -> int:
+    from ars.curation.review_store import ReviewStoreError
     from ars.review.run_data import RunDataError
-    from ars.review.store import ReviewStoreError
 
     try:
         a = parse(argv, SPEC)

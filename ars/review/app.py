@@ -29,10 +29,10 @@ from fastapi import FastAPI, Form, HTTPException, Request
 from fastapi.responses import HTMLResponse, PlainTextResponse, RedirectResponse, Response
 from fastapi.templating import Jinja2Templates
 
+from ars.curation.corrections import CorrectionError, apply_segments, check_segments, parse_segments
+from ars.curation.review_store import Decision, NewDecision, ReviewStore
 from ars.review import queue
-from ars.review.corrections import CorrectionError, apply_segments, check_segments, parse_segments
 from ars.review.run_data import EpisodeView, RunData
-from ars.review.store import Decision, NewDecision, ReviewStore
 
 TEMPLATES = Path(__file__).parent / "templates"
 COOKIE = "ars_review_token"
@@ -164,7 +164,7 @@ def make_app(data: RunData, store: ReviewStore, token: str | None = None) -> Fas
         d = history[-1] if history else None
         corrected = None
         if d is not None and d.kind == "correct" and v.points is not None:
-            from ars.review.corrections import segments_from_dicts
+            from ars.curation.corrections import segments_from_dicts
 
             corrected = apply_segments(v.points, segments_from_dicts(d.segments)).tolist()
         return templates.TemplateResponse(
@@ -199,6 +199,8 @@ def make_app(data: RunData, store: ReviewStore, token: str | None = None) -> Fas
         v = view(index)
         if not 0 <= frame <= v.last_frame:
             raise HTTPException(404, f"frame {frame} is outside 0..{v.last_frame}")
+        if not v.has_frames:
+            raise HTTPException(404, f"{v.dataset} was recorded without video: there are no frames to show")
         return Response(
             frames.jpeg(index, frame), media_type="image/jpeg", headers={"Cache-Control": "max-age=3600"}
         )

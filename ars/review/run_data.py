@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from ars.review.corrections import as_points
+from ars.curation.corrections import as_points
 
 
 class RunDataError(ValueError):
@@ -47,6 +47,7 @@ class EpisodeView:
     kept: list[int] = field(default_factory=list)  # chunk starts kept under the run's rule
     dropped: list[int] = field(default_factory=list)
     second: list[int] | None = None  # compare=: the second scorer's curve in points
+    has_frames: bool = True  # False: the dataset was recorded without video
 
     @property
     def last_frame(self) -> int:
@@ -166,6 +167,7 @@ class RunData:
                 summary=row.get("summary") or "",
                 usage=row.get("usage") or {},
             )
+            v.has_frames = not catalog.part(k).frameless
             if i in by_ep and v.status == "ok":
                 v.points = _dense(by_ep[i], t.last_frame)
             if cache is not None and v.status == "ok":

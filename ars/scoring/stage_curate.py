@@ -175,8 +175,8 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
 
 def _apply_review(cfg: Any, trajs: dict, scores: dict) -> tuple[dict, dict]:
     """(what the review store changed, scores with its corrections): ``curation.review``'s decisions."""
-    from ars.review.overlay import overlay
-    from ars.review.store import ReviewStore, ReviewStoreError, dataset_identity
+    from ars.curation.review_store import ReviewStore, ReviewStoreError, dataset_identity
+    from ars.scoring.review_overlay import overlay
 
     path = Path(cfg.curation.review)
     if not path.is_file():

@@ -7,8 +7,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from ars.review import queue
-from ars.review.corrections import (
+from ars.curation.corrections import (
     CorrectionError,
     Segment,
     apply_segments,
@@ -16,6 +15,7 @@ from ars.review.corrections import (
     check_segments,
     parse_segments,
 )
+from ars.review import queue
 
 
 def test_segments_parse_check_and_apply():

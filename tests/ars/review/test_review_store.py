@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from ars.review.store import NewDecision, ReviewStore, ReviewStoreError, dataset_identity
+from ars.curation.review_store import NewDecision, ReviewStore, ReviewStoreError, dataset_identity
 
 ID = dataset_identity("lerobot", ["d", "r"])
 
@@ -72,7 +72,7 @@ def test_a_store_of_another_dataset_or_not_a_store_is_refused_by_name(tmp_path):
 
 WRITER = """
 import sys
-from ars.review.store import NewDecision, ReviewStore
+from ars.curation.review_store import NewDecision, ReviewStore
 s = ReviewStore(sys.argv[1], sys.argv[2])
 for i in range(int(sys.argv[4])):
     s.add(NewDecision("r", i % 3, "fp", "accept", sys.argv[3], reason=str(i)))

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ars.harness.progress import SCALE, ProgressCurve
+SCALE = 1000  # progress points, as in the ARS harness
 
 
 @dataclass(frozen=True)
@@ -89,16 +89,23 @@ def check_segments(segments: Sequence[Segment], last_frame: int) -> None:
                 raise CorrectionError(f"{name}: overlaps segment {i} ({prev.start}..{prev.end})")
 
 
+def _round(x: np.ndarray) -> np.ndarray:
+    """Half away from zero, clipped to 0..1000: the harness's rounding of edits."""
+    return np.clip(np.sign(x) * np.floor(np.abs(x) + 0.5), 0, SCALE).astype(np.int64)
+
+
 def as_points(progress: Sequence[float] | np.ndarray) -> np.ndarray:
     """Dense progress floats 0..1 as points 0..1000 (int64), rounded half away from zero."""
-    p = np.asarray(progress, dtype=np.float64) * SCALE
-    return np.clip(np.sign(p) * np.floor(np.abs(p) + 0.5), 0, SCALE).astype(np.int64)
+    return _round(np.asarray(progress, dtype=np.float64) * SCALE)
 
 
 def apply_segments(base: Sequence[int] | np.ndarray, segments: Sequence[Segment]) -> np.ndarray:
     """``base`` (points per frame 0..T) with ``segments`` applied; int64 (T+1,). Segments must pass
     ``check_segments`` for ``len(base) - 1``."""
-    curve = ProgressCurve(len(base), [int(v) for v in base])
+    out = np.asarray(base, dtype=np.int64).copy()
     for g in segments:
-        curve.set_segment(g.start, g.end, g.start_value, g.end_value, 5, "reviewer correction")
-    return np.asarray(curve.values, dtype=np.int64)
+        n = g.end - g.start + 1
+        out[g.start : g.end + 1] = (
+            g.start_value if n == 1 else _round(np.linspace(g.start_value, g.end_value, n))
+        )
+    return out

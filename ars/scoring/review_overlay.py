@@ -14,10 +14,9 @@ from typing import Any
 
 import numpy as np
 
+from ars.curation.corrections import SCALE, apply_segments, as_points, segments_from_dicts
 from ars.data.curve import densify
 from ars.data.episode_score import EpisodeScore
-from ars.harness.progress import SCALE
-from ars.review.corrections import apply_segments, as_points, segments_from_dicts
 
 
 @dataclass
