@@ -79,10 +79,10 @@ def _shared_run_dir(cfg: DictConfig) -> tuple[Path, bool]:
 
 @hydra.main(version_base="1.3", config_path="configs", config_name="config")
 def main(cfg: DictConfig) -> None:
+    from ars.curation.review_store import ReviewStoreError
     from ars.curation.rule_config import RuleError
     from ars.data.curve import CurveError
     from ars.data.trajectory import TrajectoryError
-    from ars.curation.review_store import ReviewStoreError
     from ars.scorers import UnknownScorer
     from ars.scoring.errors import ScoringError
     from policy.build import PolicyConfigError
