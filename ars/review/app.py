@@ -179,6 +179,7 @@ def make_app(data: RunData, store: ReviewStore, token: str | None = None) -> Fas
                 "curve": _svg_points(v.points, v.last_frame, width, height),
                 "second": _svg_points(v.second, v.last_frame, width, height),
                 "corrected": _svg_points(corrected, v.last_frame, width, height),
+                "corrected_points": corrected,
                 "scale_x": width / max(v.last_frame, 1),
                 "history": history,
                 "decision": d,

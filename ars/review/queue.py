@@ -2,8 +2,9 @@
 
 Order: failed scoring, ``needs_review``, low confidence, outcome-inconsistent curves (a success whose
 progress ends low, a failure whose progress reaches the top), disagreement between two scorers (when
-compared), then the rest; within a class, the worst first (lowest confidence, largest inconsistency or
-disagreement), then episode index. Points are 0..1000.
+compared), then the rest, and last the episodes without a curve (unscored demos); within a class, the
+worst first (lowest confidence, largest inconsistency or disagreement), then episode index. Points are
+0..1000.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ SUCCESS_ENDS_BELOW = 500  # a success whose final progress is below this is inco
 FAILURE_REACHES = 950  # a failure whose progress reaches this is inconsistent
 DISAGREEMENT = 150  # mean absolute difference in points between two scorers' curves
 
-CLASSES = ("failed", "needs review", "low confidence", "inconsistent", "disagreement", "other")
+CLASSES = ("failed", "needs review", "low confidence", "inconsistent", "disagreement", "other", "not scored")
 
 
 @dataclass(frozen=True)
@@ -42,7 +43,7 @@ def priority(v: object) -> Priority:
     if v.status == "failed":
         return Priority(0, 0.0, f"scoring failed: {v.error or 'no reason recorded'}")
     if v.status != "ok" or v.points is None:
-        return Priority(5, 0.0, "not scored (kept whole)" if v.source == "demo" else "not scored")
+        return Priority(6, 0.0, "a demo, kept whole" if v.source == "demo" else "no curve")
     if v.needs_review:
         return Priority(1, 0.0, "the scorer asked for review")
     if v.min_confidence is not None and v.min_confidence <= LOW_CONFIDENCE:

@@ -100,7 +100,6 @@ def test_review_in_a_browser_then_curate_with_it(server, browser, curated, tiny_
     d.get(url + "/")
     rows = d.find_elements(By.CSS_SELECTOR, "tr.episode-row")
     assert len(rows) == len(data.episodes) == 5
-    _shot(d, tmp_path, "review_queue.png")
     order = [int(r.get_attribute("data-index")) for r in rows]
     top = next(i for i in order if data.episodes[i].points is not None)
     v = data.episodes[top]
@@ -162,6 +161,8 @@ def test_review_in_a_browser_then_curate_with_it(server, browser, curated, tiny_
     d.get(url + "/?decision=none")
     shown = {int(r.get_attribute("data-index")) for r in d.find_elements(By.CSS_SELECTOR, "tr.episode-row")}
     assert top not in shown and other not in shown and len(shown) == 3
+    d.get(url + "/")
+    _shot(d, tmp_path, "review_queue.png")
 
     # A curation with the review store reflects both, from the cached scores.
     _, result = curate(

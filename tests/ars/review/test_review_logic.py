@@ -87,5 +87,5 @@ def test_priority_order():
         (9, "inconsistent"),
         (1, "disagreement"),
         (0, "other"),
-        (8, "other"),
+        (8, "not scored"),
     ]
