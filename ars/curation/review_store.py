@@ -184,9 +184,11 @@ class ReviewStore:
         """Every decision on one episode, oldest first."""
         return self._rows("WHERE dataset = ? AND local_index = ?", (dataset, int(local_index)))
 
-    def current(self) -> dict[tuple[str, int], Decision]:
-        """The decision in force per episode (the newest), by ``(dataset, local_index)``."""
-        return {d.episode: d for d in self._rows()}
+    def current(self, upto: int | None = None) -> dict[tuple[str, int], Decision]:
+        """The decision in force per episode (the newest; with ``upto``, the newest up to that revision),
+        by ``(dataset, local_index)``."""
+        rows = self._rows() if upto is None else self._rows("WHERE id <= ?", (int(upto),))
+        return {d.episode: d for d in rows}
 
     def revision(self) -> int:
         """The id of the last decision (0: none yet)."""

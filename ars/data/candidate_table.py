@@ -39,10 +39,22 @@ class CandidateTable:
             )
             for k, g in df.groupby(keys)
         }
-        self.digest = hashlib.sha256(self.path.read_bytes()).hexdigest()[:16]
+        self.digest = hashlib.sha256(self.path.read_bytes()).hexdigest()[:16]  # the whole file, for logs
 
     def provenance(self) -> dict:
-        return {"file": str(self.path), "sha256": self.digest}
+        """What every episode's score depends on: only the kind of candidate. The curve itself is part of
+        each episode's cache entry (``episode_digest``), so editing one episode's candidate (a reviewer's
+        correction, re-exported) rescores that episode only."""
+        return {"table": "per-episode candidate curves"}
+
+    def episode_digest(self, traj: Trajectory) -> str:
+        """A short hash of this episode's candidate curve ("none" when the table has none)."""
+        key = (traj.key.dataset, traj.key.local_index) if self.by_local else (traj.key.index,)
+        curve = self.curves.get(key)
+        if curve is None:
+            return "none"
+        raw = ";".join(f"{int(f)}:{float(p)!r}" for f, p in curve)
+        return hashlib.sha256(raw.encode()).hexdigest()[:12]
 
     def curve(self, traj: Trajectory) -> list[tuple[int, float]]:
         key = (traj.key.dataset, traj.key.local_index) if self.by_local else (traj.key.index,)

@@ -109,6 +109,12 @@ class ArsScorer:
             "loop": asdict(self.loop),
         }
 
+    def input_digest(self, trajectory: Trajectory) -> str | None:
+        """What this episode's score depends on beyond the provenance and the recorded data: the digest of
+        its candidate curve when the candidates come from a file (None otherwise: the score cache keys
+        on the provenance alone)."""
+        return self.candidate_table.episode_digest(trajectory) if self.candidate_table else None
+
     def _client(self, trajectory: Trajectory, shared: bool) -> Any:
         """The oracle is per trajectory. A real endpoint's client is shared by the episodes of a batch (its
         concurrency cap and token budget hold per endpoint and run) or, for a lone ``score`` call, made for

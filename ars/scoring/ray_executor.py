@@ -68,7 +68,7 @@ class ScoringActor:
         endpoints = getattr(self.scorer, "endpoints", None)
         if endpoints is not None and board is not None:
             endpoints.use_health(SharedHealth(ray.get_actor(board)))
-        self.cache = ScoreCache(Path(cfg.paths.cache_dir), self.scorer.provenance())
+        self.cache = ScoreCache.of(Path(cfg.paths.cache_dir), self.scorer)
         self.settings = replace(batch_settings(cfg, concurrency), progress=False, lease_owner=owner)
         self.settled = 0
 

@@ -36,6 +36,17 @@ def dense_points(score: EpisodeScore, last_frame: int) -> np.ndarray:
     return as_points(densify(frames, np.asarray(score.progress, dtype=np.float64), last_frame))
 
 
+def excluded(decisions: Mapping[tuple[str, int], Any], trajs: Mapping[Any, Any]) -> set:
+    """The episodes of ``trajs`` whose decision in force excludes them (not stale): left out before
+    scoring, so no model time is spent on them."""
+    out = set()
+    for k, t in trajs.items():
+        d = decisions.get((k.dataset, k.local_index))
+        if d is not None and d.kind == "exclude" and d.fingerprint == t.fingerprint:
+            out.add(k)
+    return out
+
+
 def overlay(decisions: Mapping[tuple[str, int], Any], trajs: Mapping[Any, Any], scores: Mapping) -> Overlay:
     """Apply ``decisions`` (``ReviewStore.current()``) to ``scores`` of the episodes ``trajs``."""
     out = Overlay(dict(scores))

@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import hashlib
 import json
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from ars.common import atomic
 from ars.data.episode_score import EpisodeScore
@@ -23,13 +25,27 @@ def cache_key(provenance: dict) -> str:
 
 
 class ScoreCache:
-    def __init__(self, root: Path, provenance: dict):
+    """``input_digest(traj)`` (a scorer's, optional): what one episode's score depends on besides the
+    provenance and the recorded data (ARS auditing candidates from a file: that episode's candidate
+    curve); it becomes part of the episode's file name, so a changed input rescores that episode only."""
+
+    def __init__(
+        self, root: Path, provenance: dict, input_digest: Callable[[Trajectory], str | None] | None = None
+    ):
         self.provenance = provenance
         self.key = cache_key(provenance)
         self.dir = Path(root) / str(provenance.get("scorer", "scorer")) / self.key
+        self.input_digest = input_digest
+
+    @classmethod
+    def of(cls, root: Path, scorer: Any, **extra: Any) -> ScoreCache:
+        """The cache of ``scorer`` (its provenance, with ``extra`` keys, and its ``input_digest``)."""
+        return cls(root, {**scorer.provenance(), **extra}, getattr(scorer, "input_digest", None))
 
     def path(self, traj: Trajectory) -> Path:
         fp = traj.fingerprint or "nofp"
+        extra = self.input_digest(traj) if self.input_digest is not None else None
+        fp = f"{fp}-{extra}" if extra else fp
         return self.dir / traj.key.dataset / f"{traj.key.local_index:06d}-{fp}.json"
 
     def get(self, traj: Trajectory) -> EpisodeScore | None:

@@ -31,7 +31,7 @@ def show_episode(cfg: Any, episode: int, out: Path) -> tuple[Path, Path]:
     if episode not in by_index:
         raise ConfigError(f"episode={episode} is not in the configured datasets (0..{max(by_index)})")
     traj = catalog.open(by_index[episode])
-    score = ScoreCache(Path(cfg.paths.cache_dir), scorer.provenance()).get(traj)
+    score = ScoreCache.of(Path(cfg.paths.cache_dir), scorer).get(traj)
     if score is None or score.status != "ok":
         why = "not scored with these settings" if score is None else f"its scoring failed: {score.error}"
         raise NotScored(f"episode {episode} is {why}; score it first (python -m ars.score ...)")

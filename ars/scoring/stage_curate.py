@@ -47,21 +47,25 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     trajs = {k: catalog.open(k) for k in keys}  # validates every episode up front, names the bad one
     to_score = [k for k in keys if c.score_demos or trajs[k].source == "rollout"]
 
+    review = _open_review(cfg) if c.review else None
+    if review is not None:  # excluded episodes are left out before scoring: no model time on them
+        from ars.scoring.review_overlay import excluded
+
+        gone = excluded(review["decisions"], trajs)
+        keys = [k for k in keys if k not in gone]
+        to_score = [k for k in to_score if k not in gone]
     scores = {}
     scoring_s = 0.0
     provenance: dict[str, Any] = {"scorer": "none"}
     if c.scorer.name != "none":
         scorer = make_scorer(c.scorer.name, **scorer_params(cfg))
         provenance = scorer.provenance()
-        cache = ScoreCache(Path(cfg.paths.cache_dir), provenance)
+        cache = ScoreCache.of(Path(cfg.paths.cache_dir), scorer)
         t_score = time.perf_counter()
         scores = score_configured(cfg, to_score, trajs.__getitem__, scorer, cache)
         scoring_s = time.perf_counter() - t_score
-    review = None
-    if c.review:
-        review, scores = _apply_review(cfg, trajs, scores)
-        keys = [k for k in keys if k not in review["excluded_keys"]]
-        to_score = [k for k in to_score if k not in review["excluded_keys"]]
+    if review is not None:
+        scores, review = _apply_review(review, trajs, scores)
 
     curves, failed, unscored_demos, unscored_roll, rows, score_log = [], [], [], [], [], []
     scale = None
@@ -153,7 +157,7 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     summary["diagnostics"] = progress_diagnostics(curves, rule.horizon)
     summary["seconds"] = {"scoring": round(scoring_s, 2), "episodes_scored": len(to_score)}
     if review is not None:
-        summary["review"] = {k: v for k, v in review.items() if k != "excluded_keys"}
+        summary["review"] = review
     agentic = [scores[k] for k in to_score if k in scores and scores[k].trace]
     if agentic:
         summary["ars_usage"] = usage_table(agentic)
@@ -173,10 +177,9 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     return {**summary, "markdown": _markdown(summary, out)}
 
 
-def _apply_review(cfg: Any, trajs: dict, scores: dict) -> tuple[dict, dict]:
-    """(what the review store changed, scores with its corrections): ``curation.review``'s decisions."""
+def _open_review(cfg: Any) -> dict:
+    """``curation.review``'s store: its path, revision and the decisions in force."""
     from ars.curation.review_store import ReviewStore, ReviewStoreError, dataset_identity
-    from ars.scoring.review_overlay import overlay
 
     path = Path(cfg.curation.review)
     if not path.is_file():
@@ -186,12 +189,19 @@ def _apply_review(cfg: Any, trajs: dict, scores: dict) -> tuple[dict, dict]:
     store = ReviewStore(
         path, dataset_identity(str(cfg.dataset.name), [str(d.name) for d in cfg.dataset.datasets])
     )
-    revision = store.revision()
-    o = overlay(store.current(), trajs, scores)
-    info = {"store": str(path.resolve()), "revision": revision, **o.counts, "excluded_keys": o.excluded}
+    revision = store.revision()  # the decisions up to it: one added while the run reads is not claimed
+    return {"store": str(path.resolve()), "revision": revision, "decisions": store.current(upto=revision)}
+
+
+def _apply_review(review: dict, trajs: dict, scores: dict) -> tuple[dict, dict]:
+    """(scores with the store's corrections, what the store changed: counts per kind of decision)."""
+    from ars.scoring.review_overlay import overlay
+
+    o = overlay(review["decisions"], trajs, scores)
+    info = {"store": review["store"], "revision": review["revision"], **o.counts}
     info["excluded_episodes"] = sorted(k.index for k in o.excluded)
-    log.info("review store %s (revision %d): %s", path, revision, o.counts)
-    return info, o.scores
+    log.info("review store %s (revision %d): %s", review["store"], review["revision"], o.counts)
+    return o.scores, info
 
 
 def require_completion(scores: dict, to_score: list, minimum: float) -> None:

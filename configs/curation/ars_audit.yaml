@@ -8,6 +8,8 @@ scorer:
     use_outcome: false
     references: null     # a references file (see ars/agent/references.py)
     candidate_scorer: privileged   # the curve ARS audits (another registered scorer)
+    candidate_file: null           # or a table of curves (e.g. reviewed ones: python -m ars.review.export);
+                                   # then set candidate_scorer=null
     hints: null          # a task-hints file (see ars/scorers/task_hints.py)
     max_attempts: 2      # runs per trajectory before it is marked failed
     harness: {}          # ars/harness/settings.py

@@ -130,7 +130,7 @@ def run(cfg: Any, data: Path, out: Path, label: str, size: int | None) -> dict:
     trajs = {s.key: bench.open(s) for s in samples}
     c = cfg.curation
     scorer = make_scorer(c.scorer.name, **scorer_params(cfg))
-    cache = ScoreCache(Path(cfg.paths.cache_dir), {**scorer.provenance(), "benchmark": str(data.resolve())})
+    cache = ScoreCache.of(Path(cfg.paths.cache_dir), scorer, benchmark=str(data.resolve()))
     scores = score_configured(cfg, list(by_key), trajs.__getitem__, scorer, cache)
     failed = sorted({s.pair_id for k, s in by_key.items() if scores[k].status != "ok"})
     ok_pairs = {s.pair_id for s in samples} - set(failed)

@@ -159,7 +159,8 @@ def test_candidate_curve_from_a_file(episodes, tmp_path):
     scorer = make_scorer("ars", vlm=ORACLE, candidate_file=str(tmp_path / "cand.parquet"))
     s = scorer.score(episodes[0])
     assert s.status == "ok" and s.extra["edits"][0]["kind"] == "candidate"
-    assert scorer.provenance()["candidate"]["sha256"]
+    assert scorer.provenance()["candidate"] == {"table": "per-episode candidate curves"}
+    assert scorer.input_digest(episodes[0]) != scorer.input_digest(episodes[1]) == "none"
     with pytest.raises(
         RuntimeError, match="r episode 1: no candidate curve"
     ):  # batch runs record it as failed
