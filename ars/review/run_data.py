@@ -81,6 +81,15 @@ def _dense(table: Any, last_frame: int) -> list[int]:
     return as_points(densify(frames, table["progress"].to_numpy(np.float64), last_frame)).tolist()
 
 
+def _input_digest(cfg: Any) -> Any:
+    """The score cache's per-episode input digest of the run's scorer (ARS auditing a candidate table)."""
+    from ars.data.candidate_table import CandidateTable
+
+    params = cfg.curation.scorer.get("params") or {}
+    path = params.get("candidate_file") if cfg.curation.scorer.name == "ars" else None
+    return CandidateTable(path).episode_digest if path and Path(path).is_file() else None
+
+
 def _evidence_spans(trace: list[dict]) -> dict[str, list[int]]:
     spans = {}
     for entry in trace or []:
@@ -143,9 +152,9 @@ class RunData:
         by_ep = dict(tuple(prog.groupby("episode_index"))) if prog is not None else {}
         sel = pd.read_parquet(cur / "selection.parquet")
         sel_by = dict(tuple(sel.groupby("episode_index")))
-        cache = (
-            ScoreCache(Path(cfg.paths.cache_dir), provenance) if provenance.get("scorer") != "none" else None
-        )
+        cache = None
+        if provenance.get("scorer") != "none":
+            cache = ScoreCache(Path(cfg.paths.cache_dir), provenance, _input_digest(cfg))
         episodes = {}
         for i, k in keys.items():
             if i not in sel_by and i not in logged:

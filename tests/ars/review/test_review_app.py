@@ -122,3 +122,60 @@ def test_decisions_flow_back_into_curation(curated, tiny_data, tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["review"]["excluded_episodes"] == [drop]
     assert "1 curve(s) corrected, 1 episode(s) excluded" in result["markdown"]
+
+
+def test_a_second_scorer_is_compared(curated, tiny_data, tmp_path):
+    from ars.review.run_data import RunData
+
+    _, _, run = curated
+    curate(tiny_data, tmp_path, "curation=privileged")
+    data = RunData.load(run, compare=tmp_path / "run")
+    scored = [v for v in data.episodes.values() if v.points is not None]
+    assert scored and all(v.second is not None and len(v.second) == v.n_frames for v in scored)
+    page = TestClient(make_app(data, open_review(run, str(tmp_path / "r.db"))[1])).get(
+        f"/episode/{scored[0].index}"
+    )
+    assert (
+        'id="second"' in page.text and "compared with" not in page.text
+    )  # the queue names it, the page draws it
+
+
+def test_the_command_serves_the_run(curated, tmp_path):
+    import socket
+    import time
+
+    import httpx
+
+    _, _, run = curated
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "ars.review",
+            f"run={run}",
+            f"db={tmp_path / 'r.db'}",
+            f"port={port}",
+            "token=abc",
+        ],
+        cwd=REPO_ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    try:
+        deadline, page = time.monotonic() + 60, None
+        while time.monotonic() < deadline and proc.poll() is None:
+            try:
+                page = httpx.get(f"http://127.0.0.1:{port}/?token=abc", timeout=5)
+                break
+            except httpx.TransportError:
+                time.sleep(0.3)
+        assert page is not None and page.status_code == 200 and "Review queue" in page.text
+        assert httpx.get(f"http://127.0.0.1:{port}/", timeout=5).status_code == 401
+    finally:
+        proc.terminate()
+        out = proc.communicate(timeout=30)[0]
+    assert "review: 5 episodes" in out and "abc" not in out  # the token is never printed

@@ -52,3 +52,8 @@ def test_only_episodes_whose_candidate_changed_are_rescored(curated, tiny_data, 
     new = sorted(set(after) - set(before))
     assert len(new) == 1 and new[0].startswith(f"{b.local_index:06d}-")
     assert all(after[name] == stamp for name, stamp in before.items())  # the others were not rescored
+
+    from ars.review.run_data import RunData
+
+    audited = RunData.load(tmp_path / "run")  # the review page finds the audit's details in the cache
+    assert all(v.events for v in audited.episodes.values() if v.points is not None and v.source == "rollout")
