@@ -187,6 +187,7 @@ def make_app(data: RunData, store: ReviewStore, token: str | None = None) -> Fas
                 "form": form or {},
                 "scorer": data.scorer,
                 "compare": data.compare,
+                "compare_scorer": data.compare_scorer,
             },
             status_code=status_code,
         )

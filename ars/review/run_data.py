@@ -48,6 +48,7 @@ class EpisodeView:
     dropped: list[int] = field(default_factory=list)
     second: list[int] | None = None  # compare=: the second scorer's curve in points
     has_frames: bool = True  # False: the dataset was recorded without video
+    second_view: EpisodeView | None = None  # compare=: the second run's view of this episode
 
     @property
     def last_frame(self) -> int:
@@ -126,6 +127,7 @@ class RunData:
     keys: dict[int, Any]  # global index -> EpisodeKey
     scorer: str
     compare: Path | None = None
+    compare_scorer: str | None = None
 
     @classmethod
     def load(cls, run: Path, compare: Path | None = None) -> RunData:
@@ -194,19 +196,22 @@ class RunData:
         return data
 
     def add_comparison(self, other: Path) -> None:
-        """The second scorer's curves (``compare=<run>`` over the same episodes), by dataset episode."""
-        import pandas as pd
-
-        p = Path(other).resolve() / "curate" / "progress.parquet"
-        if not p.is_file():
-            raise RunDataError(f"compare={other}: {p} is missing; give a curated run over the same datasets")
-        prog = pd.read_parquet(p)
-        by = {(d, int(j)): g for (d, j), g in prog.groupby(["dataset", "dataset_episode_index"])}
+        """The second scorer's view of the same episodes (``compare=<run>``, a curated run over the same
+        datasets), matched by dataset and dataset episode index: its curve, status, events and summary."""
+        other = Path(other).resolve()
+        if not (other / "curate" / "scores.jsonl").is_file():
+            raise RunDataError(f"compare={other}: not a curated run (no curate/scores.jsonl)")
+        second = RunData.load(other)
+        by = {(v.dataset, v.local_index): v for v in second.episodes.values()}
+        matched = 0
         for v in self.episodes.values():
-            g = by.get((v.dataset, v.local_index))
-            if g is not None:
-                v.second = _dense(g, v.last_frame)
-        self.compare = Path(other).resolve()
+            w = by.get((v.dataset, v.local_index))
+            if w is not None and w.fingerprint == v.fingerprint:
+                v.second, v.second_view = w.points, w
+                matched += 1
+        if not matched:
+            raise RunDataError(f"compare={other}: none of its episodes is one of this run's (same datasets?)")
+        self.compare, self.compare_scorer = other, second.scorer
 
     def frame(self, index: int, frame: int) -> np.ndarray:
         """One frame (H, W, 3) uint8 of episode ``index`` (KeyError / IndexError when out of range)."""
