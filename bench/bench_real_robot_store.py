@@ -1,8 +1,12 @@
-"""Benchmark: trial-store write throughput on SQLite (WAL, synchronous=FULL, one commit per trial).
+"""Benchmark: trial-store write throughput on SQLite and on PostgreSQL, side by side, one commit per trial.
 
-Prints trials/s for one writer, for two writer processes on one file, and the time to read every current
-record and summarise. A cell logs one trial every minute or so; this shows the headroom. Run: make bench,
-or .venv/bin/python bench/bench_real_robot_store.py [trials]
+SQLite: one file in WAL mode with ``synchronous=FULL``; PostgreSQL: a throwaway local server from Debian's
+binaries (``tests/real_robot/pg_server.py``: ``initdb`` in a temporary folder, fsync on, loopback TCP).
+Prints trials/s for one writer and for two writer processes at once (timed from a common start signal,
+so process start-up is left out), and the time to read every current record and summarise. A cell logs
+one trial every minute or so; this shows the headroom. Run: make bench, or
+
+    .venv/bin/python bench/bench_real_robot_store.py [trials per writer, default 500]
 """
 
 from __future__ import annotations
@@ -13,10 +17,14 @@ import tempfile
 import time
 from pathlib import Path
 
-from real_robot.records import SessionSpec, TrialRecord
-from real_robot.report import groups
-from real_robot.store import TrialStore
-from real_robot.summary import summarize
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.append(str(ROOT / "tests" / "real_robot"))  # pg_server: the tests' throwaway PostgreSQL
+
+from real_robot.records import SessionSpec, TrialRecord  # noqa: E402
+from real_robot.report import groups  # noqa: E402
+from real_robot.store import TrialStore  # noqa: E402
+from real_robot.summary import summarize  # noqa: E402
 
 TELEMETRY = {
     "screws": [{"screw": i, "rotation_s": 2.5, "peak_torque_nm": 1.8} for i in range(3)],
@@ -24,39 +32,66 @@ TELEMETRY = {
 }
 
 
-def _write(db: str, config: str, n: int) -> None:
+def _write(db: str, config: str, n: int, go, out) -> None:
     with TrialStore.open(db, create=False) as st:
+        st.next_trial(config)  # connected and warm before the start signal
+        go.wait()
+        t0 = time.perf_counter()
         for i in range(n):
             st.log_trial(
                 TrialRecord(config, i, "success" if i % 5 else "failure", "bench", telemetry=TELEMETRY)
             )
+        out.put(time.perf_counter() - t0)
+
+
+def run(db: str, n: int) -> dict[str, float]:
+    with TrialStore.open(db) as st:
+        for c in ("one", "two_a", "two_b"):
+            st.create_session(SessionSpec(c, "ckpt", 0, planned_trials=n))
+    ctx = mp.get_context("spawn")
+    res = {}
+    for label, configs in (("1 writer", ["one"]), ("2 writers", ["two_a", "two_b"])):
+        go, out = ctx.Event(), ctx.Queue()
+        procs = [ctx.Process(target=_write, args=(db, c, n, go, out)) for c in configs]
+        for p in procs:
+            p.start()
+        time.sleep(3.0)  # every writer connected
+        go.set()
+        seconds = max(out.get(timeout=600) for _ in procs)
+        for p in procs:
+            p.join()
+        res[label] = len(configs) * n / seconds
+    with TrialStore.open(db, create=False) as st:
+        t0 = time.perf_counter()
+        s = summarize(groups(st))
+        res["summary_ms"] = (time.perf_counter() - t0) * 1000
+        res["trials"] = sum(c.n for c in s.configs)
+    return res
 
 
 def main() -> None:
     n = int(sys.argv[1]) if len(sys.argv) > 1 else 500
+    import pg_server
+
+    rows = {}
     with tempfile.TemporaryDirectory() as d:
-        db = str(Path(d) / "bench.db")
-        with TrialStore.open(db) as st:
-            for c in ("one", "two_a", "two_b"):
-                st.create_session(SessionSpec(c, "ckpt", 0, planned_trials=n))
-        t0 = time.perf_counter()
-        _write(db, "one", n)
-        dt = time.perf_counter() - t0
-        print(f"1 writer : {n} trials in {dt:.2f} s = {n / dt:.0f} trials/s")
-        ctx = mp.get_context("spawn")
-        procs = [ctx.Process(target=_write, args=(db, c, n)) for c in ("two_a", "two_b")]
-        t0 = time.perf_counter()
-        for p in procs:
-            p.start()
-        for p in procs:
-            p.join()
-        dt = time.perf_counter() - t0
-        print(f"2 writers: {2 * n} trials in {dt:.2f} s = {2 * n / dt:.0f} trials/s (incl. process start)")
-        with TrialStore.open(db, create=False) as st:
-            t0 = time.perf_counter()
-            s = summarize(groups(st))
-            dt = time.perf_counter() - t0
-        print(f"summary of {sum(c.n for c in s.configs)} trials in {dt * 1000:.0f} ms")
+        rows["SQLite (WAL, synchronous=FULL)"] = run(str(Path(d) / "bench.db"), n)
+    why = pg_server.problem()
+    if why is None:
+        server = pg_server.PgServer()
+        try:
+            rows["PostgreSQL 15 (local, fsync on)"] = run(server.new_database(), n)
+        finally:
+            server.stop()
+    print(f"\ntrial store, {n} trials per writer, one transaction per trial (2 cores)")
+    print(f"{'backend':34s} {'1 writer':>12s} {'2 writers':>12s} {'summary':>10s}")
+    for name, r in rows.items():
+        print(
+            f"{name:34s} {r['1 writer']:8.0f} t/s {r['2 writers']:8.0f} t/s "
+            f"{r['summary_ms']:7.0f} ms  ({r['trials']} trials)"
+        )
+    if why is not None:
+        print(f"PostgreSQL: skipped, {why}")
 
 
 if __name__ == "__main__":

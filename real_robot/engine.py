@@ -35,6 +35,17 @@ def display(target: str | Path) -> str:
         return "<unparsable URL>"
 
 
+def hide(message: str, target: str | Path) -> str:
+    """``message`` with the URL's password, should a driver repeat it, replaced by ***."""
+    if not is_url(target):
+        return message
+    try:
+        password = make_url(str(target)).password
+    except ArgumentError:
+        return message
+    return message.replace(str(password), "***") if password else message
+
+
 def _sqlite_pragmas(dbapi_conn: sqlite3.Connection, _record: object) -> None:
     dbapi_conn.isolation_level = None  # transactions are begun explicitly below, not by the driver
     cur = dbapi_conn.cursor()

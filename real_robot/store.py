@@ -24,7 +24,7 @@ from sqlalchemy import Connection, func, select
 from sqlalchemy.exc import DBAPIError, IntegrityError
 
 from real_robot import times
-from real_robot.engine import StoreOpenError, display, make_engine
+from real_robot.engine import StoreOpenError, display, hide, make_engine
 from real_robot.records import RecordError, SessionSpec, TrialRecord, check_in_session, check_name
 from real_robot.schema import SCHEMA_VERSION, SchemaError, migrate, plans, sessions, trials, version
 from real_robot.store_rows import (
@@ -71,7 +71,9 @@ class TrialStore:
         except StoreOpenError as e:
             raise StoreError(str(e)) from None
         except DBAPIError as e:  # unreachable server, unreadable file, not a database
-            raise StoreError(f"db={display(target)}: cannot open the trial store ({e.orig})") from None
+            raise StoreError(
+                f"db={display(target)}: cannot open the trial store ({hide(str(e.orig), target)})"
+            ) from None
 
     @classmethod
     def open(cls, target: str | Path, create: bool = True) -> TrialStore:

@@ -84,18 +84,19 @@ system_libraries() {
     say "mesa-vulkan-drivers now $(mesa_vulkan_version)"
 }
 
-browser() {
-    # The review page's tests drive Debian's Chromium through its chromedriver (Selenium never downloads one).
-    command -v dpkg-query >/dev/null 2>&1 || { say "not a Debian system: install Chromium and its chromedriver for the review page tests"; return 0; }
+test_services() {
+    # The review page's tests drive Debian's Chromium through its chromedriver (Selenium never downloads
+    # one); the trial-store tests start a throwaway PostgreSQL server from Debian's postgresql binaries.
+    command -v dpkg-query >/dev/null 2>&1 || { say "not a Debian system: install Chromium, its chromedriver and PostgreSQL's server for the browser and trial-store tests"; return 0; }
     local missing=()
-    for p in chromium chromium-driver; do
+    for p in chromium chromium-driver postgresql; do
         dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
     done
     [ ${#missing[@]} -eq 0 ] && return 0
     if [ "$(id -u)" != 0 ]; then
-        say "MISSING ${missing[*]} (the review page's browser tests); as root run:"
+        say "MISSING ${missing[*]} (browser and PostgreSQL tests); as root run:"
         say "  apt-get install -y ${missing[*]}"
-        say "continuing without them: browser tests will skip (and fail under CI=true)"
+        say "continuing without them: those tests will skip (and fail under CI=true)"
         return 0
     fi
     say "installing ${missing[*]} with apt-get"
@@ -123,7 +124,7 @@ python_env() {
     say "installing the project and its extras into .venv (first time: a few minutes, ~6 GB)"
     # This machine's pip config may name local indexes that are absent; those warnings are noise.
     .venv/bin/python -m pip install -q --upgrade pip 2>&1 | { grep -v "^WARNING: Location" || true; }
-    .venv/bin/python -m pip install -q -e ".[dev,ray]" 2>&1 | { grep -v "^WARNING: Location" || true; }
+    .venv/bin/python -m pip install -q -e ".[dev,ray,postgres]" 2>&1 | { grep -v "^WARNING: Location" || true; }
     libero_packages
     echo "$want" > "$stamp"
     say "installed"
@@ -144,5 +145,5 @@ libero_packages() {
 }
 
 system_libraries
-browser
+test_services
 python_env

@@ -43,8 +43,34 @@ def make_spec(config: str = "ars_ref", trials: int = 200, **kw) -> SessionSpec:
     return SessionSpec(config=config, planned_trials=trials, operator="tester", **kw)
 
 
+@pytest.fixture(scope="session")
+def pg():
+    """A throwaway PostgreSQL server for the test session (``pg_server.py``). Without the server binaries
+    or the driver the PostgreSQL tests skip, except under ``CI=true``, where that is a failure."""
+    import pg_server
+
+    why = pg_server.problem()
+    if why is not None:
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"CI=true and the PostgreSQL tests cannot run: {why}", pytrace=False)
+        pytest.skip(why)
+    server = pg_server.PgServer()
+    yield server
+    server.stop()
+
+
+@pytest.fixture(params=["sqlite", "postgresql"])
+def db(request, tmp_path) -> Path | str:
+    """The store the suite runs against: a SQLite file, or a fresh database on the test PostgreSQL server
+    (its URL, password included)."""
+    if request.param == "sqlite":
+        return tmp_path / "cell.db"
+    return request.getfixturevalue("pg").new_database()
+
+
 @pytest.fixture
-def db(tmp_path) -> Path:
+def sqlite_db(tmp_path) -> Path:
+    """A SQLite store path, for what only SQLite has (the file, its pragmas, a path's folder)."""
     return tmp_path / "cell.db"
 
 

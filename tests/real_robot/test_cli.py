@@ -13,12 +13,17 @@ from real_robot.records import TrialRecord
 from real_robot.store import TrialStore
 
 
-@pytest.fixture
-def cell(db):
+def cell_at(db):
     with TrialStore.open(db) as st:
         st.create_session(make_spec("ars_ref", trials=200, label="ARS + visual reference"))
         st.create_session(make_spec("ars_outcome", trials=200))
     return db
+
+
+@pytest.fixture
+def cell(db):
+    """A store with two sessions, on SQLite and on PostgreSQL."""
+    return cell_at(db)
 
 
 def test_log_contract(cell):
@@ -118,7 +123,8 @@ def test_summary_contract(cell, tmp_path):
     assert r"\textbf{84.0}" in (out / "summary.tex").read_text()
 
 
-def test_summary_default_out_is_the_db_folder_and_status_shows_progress(cell, capsys):
+def test_summary_default_out_is_the_db_folder_and_status_shows_progress(sqlite_db, capsys):
+    cell = cell_at(sqlite_db)
     with TrialStore.open(cell) as st:
         for i in range(3):
             st.log_trial(TrialRecord("ars_ref", i, "success", "bob"))

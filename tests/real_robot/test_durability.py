@@ -1,4 +1,5 @@
-"""Two writer processes on one SQLite file, and a writer killed with SIGKILL mid-session."""
+"""Two writer processes on one store, and a writer killed with SIGKILL mid-session, on SQLite and on
+PostgreSQL (the database's own constraints and transactions keep it right, no locks of ours)."""
 
 from __future__ import annotations
 
@@ -7,11 +8,25 @@ import signal
 import sqlite3
 import subprocess
 import sys
+from pathlib import Path
 
 from conftest import HERE, REPO, cli_env, make_spec
 from writer_proc import OWN, SHARED_RACE, SHARED_SAME
 
 from real_robot.store import TrialStore
+
+
+def _sql(db, query: str) -> list[tuple]:
+    with TrialStore.open(db, create=False) as st, st.engine.connect() as conn:
+        return [tuple(r) for r in conn.exec_driver_sql(query).all()]
+
+
+def _intact(db) -> None:
+    """SQLite's own integrity check (PostgreSQL's guarantees are its WAL's; its tables are read below)."""
+    if isinstance(db, Path):
+        con = sqlite3.connect(db)
+        assert con.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+        con.close()
 
 
 def _writer(*args: str) -> subprocess.Popen:
@@ -46,22 +61,22 @@ def test_two_processes_writing_hundreds_of_trials(tmp_path, db):
     assert both("same_inserted") == SHARED_SAME and both("same_unchanged") == SHARED_SAME
     assert both("race_inserted") == SHARED_RACE and both("race_conflict") == SHARED_RACE
 
-    con = sqlite3.connect(db)
-    assert con.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+    _intact(db)
     per_config = dict(
-        con.execute(
+        _sql(
+            db,
             "SELECT s.config, COUNT(*) FROM rr_trials t JOIN rr_sessions s USING (session_id) "
-            "GROUP BY s.config"
-        ).fetchall()
+            "GROUP BY s.config",
+        )
     )
     assert per_config == {"own_a": OWN, "own_b": OWN, "shared": SHARED_SAME + SHARED_RACE}
-    dupes = con.execute(
+    dupes = _sql(
+        db,
         "SELECT session_id, trial_index, COUNT(*) FROM rr_trials "
-        "GROUP BY session_id, trial_index HAVING COUNT(*) > 1"
-    ).fetchall()
+        "GROUP BY session_id, trial_index HAVING COUNT(*) > 1",
+    )
     assert dupes == []
-    assert con.execute("SELECT MAX(revision) FROM rr_trials").fetchone()[0] == 0
-    con.close()
+    assert _sql(db, "SELECT MAX(revision) FROM rr_trials") == [(0,)]
     with TrialStore.open(db) as st:
         notes = {t.record.note for t in st.current_trials("shared") if t.record.trial >= SHARED_SAME}
         assert notes <= {"from a", "from b"}  # each raced trial holds exactly one writer's record
@@ -81,9 +96,7 @@ def test_sigkill_mid_session_loses_nothing_committed_and_resumes(db):
     p.wait(timeout=30)
     assert p.returncode == -signal.SIGKILL
 
-    con = sqlite3.connect(db)
-    assert con.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
-    con.close()
+    _intact(db)
     with TrialStore.open(db) as st:
         logged = sorted(i for _, i in st.logged(["ars_ref"]))
         assert set(acknowledged) <= set(logged)  # every acknowledged commit survived

@@ -38,7 +38,8 @@ def trial(p: PtyProcess, verdict: str, expect: str) -> None:
     p.expect(expect)
 
 
-def test_prompt_logs_verdicts_corrects_and_resumes(db, screens):
+def test_prompt_logs_verdicts_corrects_and_resumes(sqlite_db, screens):
+    db = sqlite_db
     args = [
         f"db={db}",
         "config=ars_ref",
@@ -88,7 +89,8 @@ def test_prompt_logs_verdicts_corrects_and_resumes(db, screens):
     assert again.wait() == 0
 
 
-def test_sigkill_mid_trial_then_resume_continues_at_the_next_trial(db, screens):
+def test_sigkill_mid_trial_then_resume_continues_at_the_next_trial(sqlite_db, screens):
+    db = sqlite_db
     p = operator("start", f"db={db}", "config=ars_ref", "checkpoint=ckpt", "trials=10", "operator=alice")
     screens.append(p)
     for i in range(3):
@@ -121,7 +123,8 @@ def test_sigkill_mid_trial_then_resume_continues_at_the_next_trial(db, screens):
         assert st.next_trial("ars_ref") == 4
 
 
-def test_blind_interleaved_plan_hides_the_configuration(db, tmp_path, screens):
+def test_blind_interleaved_plan_hides_the_configuration(sqlite_db, tmp_path, screens):
+    db = sqlite_db
     with TrialStore.open(db) as st:
         for c in ("alpha_cfg", "beta_cfg"):
             st.create_session(make_spec(c, trials=3))
@@ -178,7 +181,8 @@ def _jsonl(path, torques):
     )
 
 
-def test_telemetry_timeout_is_logged_without_a_verdict(db, tmp_path, screens):
+def test_telemetry_timeout_is_logged_without_a_verdict(sqlite_db, tmp_path, screens):
+    db = sqlite_db
     tel = tmp_path / "telemetry"
     tel.mkdir()
     _jsonl(tel / "trial_0.jsonl", [0.5, 1.0, 9.5, 0.4])  # a torque spike past the 3 N·m limit

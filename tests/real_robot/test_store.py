@@ -25,7 +25,10 @@ def s(store):
     return store
 
 
-def test_sqlite_store_is_wal_and_versioned(s, db):
+def test_sqlite_store_is_wal_and_versioned(sqlite_db):
+    db = sqlite_db
+    s = TrialStore.open(db)
+    s.create_session(make_spec("ars_ref", trials=10))
     con = sqlite3.connect(db)
     assert con.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
     assert s.schema_version() == schema.SCHEMA_VERSION
@@ -33,6 +36,7 @@ def test_sqlite_store_is_wal_and_versioned(s, db):
     con.close()
     with s.engine.connect() as conn:  # FULL: a commit is on disk before it returns (power cuts)
         assert conn.exec_driver_sql("PRAGMA synchronous").scalar() == 2
+    s.close()
 
 
 def test_readers_do_not_wait_for_a_writer(s, db):

@@ -15,7 +15,7 @@ from pathlib import Path
 from real_robot.records import TrialRecord
 from real_robot.store import TrialConflict, TrialStore
 
-OWN, SHARED_SAME, SHARED_RACE = 300, 150, 50
+OWN, SHARED_SAME, SHARED_RACE = 500, 150, 50  # per writer: 500 own trials, 200 contended
 
 
 def concurrent(db: str, name: str, go: str) -> None:
