@@ -2,7 +2,7 @@
 PY := .venv/bin/python
 export PYTHONUNBUFFERED := 1
 
-.PHONY: setup demo benchmark test lint bench clean-demo
+.PHONY: setup demo benchmark test lint bench acceptance clean-demo
 
 setup:
 	@bash scripts/setup.sh
@@ -21,6 +21,10 @@ benchmark: setup
 # many tests that wait on subprocesses, servers or simulators overlap (a fresh run: ~9.5 min instead of ~16).
 test: setup
 	$(PY) -m pytest -n 2 --dist loadfile
+
+# One short run of every real part (GPU, VLM endpoint, pi0.5, simulators): make acceptance ARGS="vlm=... ..."
+acceptance: setup
+	$(PY) -m sim_eval.acceptance $(ARGS)
 
 lint: setup
 	.venv/bin/ruff check .
