@@ -62,6 +62,10 @@ def main(argv: list[str]) -> int:
     except ArgError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    import os
+
+    for var in ("HF_HUB_OFFLINE", "TRANSFORMERS_OFFLINE"):  # nothing is downloaded: what is missing is named
+        os.environ.setdefault(var, "1")
     from hydra.errors import HydraException
     from omegaconf import OmegaConf
 
