@@ -1,5 +1,6 @@
 """``python -m sim_eval.acceptance [out=outputs/acceptance] [steps=environment,vlm,policy,evaluation]
-[cpu=false] [episodes=2] [train_steps=20] [rollouts=2] [min_free_gb=20] [HYDRA_OVERRIDE ...]``
+[cpu=false] [episodes=2] [train_steps=20] [rollouts=2] [min_free_gb=20]
+[usd_per_mtok_prompt=0 usd_per_mtok_completion=0] [HYDRA_OVERRIDE ...]``
 
 Runs every real part of the project once against the configured setup, e.g.::
 
@@ -26,6 +27,8 @@ OWN = {
     "train_steps": Arg(int, 20, "fine-tuning steps"),
     "rollouts": Arg(int, 2, "evaluation rollouts"),
     "min_free_gb": Arg(float, 20.0, "free disk the data and output folders need"),
+    "usd_per_mtok_prompt": Arg(float, 0.0, "the endpoint's price per million prompt tokens (cost estimate)"),
+    "usd_per_mtok_completion": Arg(float, 0.0, "... and per million completion tokens"),
 }
 
 
@@ -81,7 +84,16 @@ def main(argv: list[str]) -> int:
     except (HydraException, ConfigError) as e:
         print(f"error: {e} (other keys are train.py overrides)", file=sys.stderr)
         return 2
-    settings = steps.Settings(out, a["episodes"], a["train_steps"], a["rollouts"], a["cpu"], a["min_free_gb"])
+    settings = steps.Settings(
+        out,
+        a["episodes"],
+        a["train_steps"],
+        a["rollouts"],
+        a["cpu"],
+        a["min_free_gb"],
+        a["usd_per_mtok_prompt"],
+        a["usd_per_mtok_completion"],
+    )
     done = run(cfg, settings, groups)
     path = report.write(done, out)
     print("\n" + report.table(done))

@@ -27,6 +27,8 @@ class Settings:
     rollouts: int = 2
     cpu: bool = False  # run the fine-tuning steps without a GPU too (slow for the full-size pi0.5)
     min_free_gb: float = MIN_FREE_GB
+    usd_per_mtok_prompt: float = 0.0  # the endpoint's price per million tokens (0: no cost figure)
+    usd_per_mtok_completion: float = 0.0
 
 
 @dataclass
@@ -219,12 +221,21 @@ def ars_episodes(cfg: Any, s: Settings, st: State) -> dict:
 
 
 def token_estimate(cfg: Any, s: Settings, st: State) -> dict:
-    from ars.scoring.dry_run import estimate
+    from ars.scoring.dry_run import estimate, run_estimate
 
     if cfg.curation.scorer.name != "ars":
         raise Skipped(f"curation={cfg.curation.name} is not an ARS run", None)
     _vlm(cfg)
-    return {"estimate": estimate(cfg)}
+    est, _ = run_estimate(cfg)
+    f: dict[str, Any] = {"estimate": estimate(cfg)}
+    if est is not None:
+        f.update(prompt_tokens=est.prompt_tokens, completion_tokens=est.completion_tokens)
+        if s.usd_per_mtok_prompt or s.usd_per_mtok_completion:
+            cost = (
+                est.prompt_tokens * s.usd_per_mtok_prompt + est.completion_tokens * s.usd_per_mtok_completion
+            ) / 1e6
+            f["usd"] = round(cost, 2)
+    return f
 
 
 # ----------------------------------------------------------------------------------------- policy, evaluation

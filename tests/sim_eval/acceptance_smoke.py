@@ -57,6 +57,8 @@ def main(out: Path, flags: list[str]) -> None:
         args = [
             f"out={out / 'acceptance'}",
             "min_free_gb=0.1",
+            "usd_per_mtok_prompt=0.5",
+            "usd_per_mtok_completion=2",
             "train_steps=3",
             "rollouts=1",
             *([] if "nocpu" in flags else ["cpu=true"]),

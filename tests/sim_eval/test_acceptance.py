@@ -62,7 +62,9 @@ def test_every_step_runs_with_the_test_doubles(renderer, tmp_path):
         and ars["figures"]["episodes"] == 2
         and ars["figures"]["queries_per_trajectory"] > 0
     )
-    assert "estimate" in _step(r, "VLM: token")["figures"]
+    est = _step(r, "VLM: token")["figures"]
+    want = (est["prompt_tokens"] * 0.5 + est["completion_tokens"] * 2) / 1e6
+    assert "estimate: 2 episodes" in est["estimate"] and est["usd"] == round(want, 2)
     pol = _step(r, "policy")
     assert pol["status"] == "pass" and pol["figures"]["steps"] == 3 and pol["figures"]["policy"] == "pi05"
     ev = _step(r, "evaluation")
