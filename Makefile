@@ -18,7 +18,7 @@ benchmark: setup
 	OMP_NUM_THREADS=1 $(PY) -m sim_eval.benchmark
 
 # Two test processes (pytest-xdist), one test file each at a time: module fixtures are built once, and the
-# many tests that wait on subprocesses, servers or simulators overlap (896 tests: ~12.7 min instead of ~20).
+# many tests that wait on subprocesses, servers or simulators overlap (896 tests: ~12.7 min on 2 cores; serially, 830 tests took 15-16 min).
 test: setup
 	$(PY) -m pytest -n 2 --dist loadfile
 
