@@ -3,7 +3,8 @@
 SQLite: one file in WAL mode with ``synchronous=FULL``; PostgreSQL: a throwaway local server from Debian's
 binaries (``tests/real_robot/pg_server.py``: ``initdb`` in a temporary folder, fsync on, loopback TCP).
 Prints trials/s for one writer and for two writer processes at once (timed from a common start signal,
-so process start-up is left out), and the time to read every current record and summarise. A cell logs
+so process start-up is left out), and the time to read every current record and summarise: the first
+read right after the writers, then the median of three more (each on a new opening of the store). A cell logs
 one trial every minute or so; this shows the headroom. Run: make bench, or
 
     .venv/bin/python bench/bench_real_robot_store.py [trials per writer, default 500]
@@ -12,6 +13,7 @@ one trial every minute or so; this shows the headroom. Run: make bench, or
 from __future__ import annotations
 
 import multiprocessing as mp
+import statistics
 import sys
 import tempfile
 import time
@@ -61,11 +63,14 @@ def run(db: str, n: int) -> dict[str, float]:
         for p in procs:
             p.join()
         res[label] = len(configs) * n / seconds
-    with TrialStore.open(db, create=False) as st:
-        t0 = time.perf_counter()
-        s = summarize(groups(st))
-        res["summary_ms"] = (time.perf_counter() - t0) * 1000
-        res["trials"] = sum(c.n for c in s.configs)
+    reads = []
+    for _ in range(4):  # the first read right after the writers, then three more, each on a new opening
+        with TrialStore.open(db, create=False) as st:
+            t0 = time.perf_counter()
+            s = summarize(groups(st))
+            reads.append((time.perf_counter() - t0) * 1000)
+    res["summary_ms"], res["summary_again_ms"] = reads[0], statistics.median(reads[1:])
+    res["trials"] = sum(c.n for c in s.configs)
     return res
 
 
@@ -84,11 +89,11 @@ def main() -> None:
         finally:
             server.stop()
     print(f"\ntrial store, {n} trials per writer, one transaction per trial (2 cores)")
-    print(f"{'backend':34s} {'1 writer':>12s} {'2 writers':>12s} {'summary':>10s}")
+    print(f"{'backend':34s} {'1 writer':>12s} {'2 writers':>12s} {'summary: first':>15s} {'then':>8s}")
     for name, r in rows.items():
         print(
             f"{name:34s} {r['1 writer']:8.0f} t/s {r['2 writers']:8.0f} t/s "
-            f"{r['summary_ms']:7.0f} ms  ({r['trials']} trials)"
+            f"{r['summary_ms']:12.0f} ms {r['summary_again_ms']:5.0f} ms  ({r['trials']} trials)"
         )
     if why is not None:
         print(f"PostgreSQL: skipped, {why}")
