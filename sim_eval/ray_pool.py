@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import os
 import socket
+from collections.abc import Callable
 from typing import Any
 
 
@@ -28,6 +29,24 @@ def worker_name() -> str:
 
 def describe(e: BaseException) -> str:
     return f"{type(e).__name__}: {e}"
+
+
+def answer_block(
+    key: str, n: int, what: str, label: str, load: Callable[[], Any], run: Callable[[], dict]
+) -> dict:
+    """An actor's answer for one block of ``n`` rollouts: ``load()`` (the checkpoint, the scene), then
+    ``run()``, whose dict is merged into ``{"key", "n", "worker"}``. A failure of either is the answer's
+    ``error`` instead (``cannot load <what>: ...`` or ``<label> failed: ...``), never an exception, so the
+    driver can name it and go on with the other checkpoints."""
+    base = {"key": key, "n": n, "worker": worker_name()}
+    try:
+        load()
+    except Exception as e:  # noqa: BLE001 - reported with the checkpoint and the worker
+        return {**base, "error": f"cannot load {what}: {describe(e)}"}
+    try:
+        return {**base, **run()}
+    except Exception as e:  # noqa: BLE001 - the block's finished rollouts have their files
+        return {**base, "error": f"{label} failed: {describe(e)}"}
 
 
 class RayEvalError(RuntimeError):

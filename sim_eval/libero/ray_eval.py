@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from sim_eval.libero.evaluate import Job, consecutive
-from sim_eval.ray_pool import CheckpointsFailed, EvalLost, RayEvalError, RayEvaluator, describe, worker_name
+from sim_eval.ray_pool import CheckpointsFailed, EvalLost, RayEvalError, RayEvaluator, answer_block
 
 DEFAULT_BLOCK = 10  # rollouts per block: short enough to spread a 10-task x 100 evaluation over many actors
 
@@ -71,31 +71,21 @@ class EvalActor:
         """``{"key", "n", "worker", "results": [rollout results]}``, or ``{"key", "n", "worker", "error"}``
         when the checkpoint cannot be loaded here or a rollout fails (its finished rollouts are kept);
         ``n`` is the block's number of rollouts."""
-        where, n = worker_name(), len(block.jobs)
-        try:
+
+        def load() -> None:
             from sim_eval.libero import evaluate  # a node without LIBERO or lerobot fails here, named
 
             if self._loaded != block.initargs:
                 self._loaded = None
                 evaluate._init(*block.initargs, threads=self.threads)
                 self._loaded = block.initargs
-        except Exception as e:  # noqa: BLE001 - reported with the checkpoint and the worker
-            return {
-                "key": block.key,
-                "n": n,
-                "worker": where,
-                "error": f"cannot load {block.checkpoint}: {describe(e)}",
-            }
-        try:
-            results = evaluate.run_block(list(block.jobs), skip_finished=True)
-        except Exception as e:  # noqa: BLE001 - the finished rollouts of the block have their files
-            return {
-                "key": block.key,
-                "n": n,
-                "worker": where,
-                "error": f"{block.label()} failed: {describe(e)}",
-            }
-        return {"key": block.key, "n": n, "worker": where, "results": results}
+
+        def run() -> dict:
+            from sim_eval.libero import evaluate
+
+            return {"results": evaluate.run_block(list(block.jobs), skip_finished=True)}
+
+        return answer_block(block.key, len(block.jobs), block.checkpoint, block.label(), load, run)
 
 
 __all__ = [

@@ -63,6 +63,11 @@ class LoadedPolicy:
         return cls(Path(pretrained), *load_policy(pretrained))
 
 
+def no_timing() -> dict:
+    """The timing of an evaluation that ran nothing (every episode had its file)."""
+    return {"seconds": 0.0, "env_steps": 0, "episodes": 0}
+
+
 def run_states(
     env: Any,
     loaded: LoadedPolicy,
@@ -82,7 +87,7 @@ def run_states(
 
     done = finished_episodes(folder)
     todo = [(i, s) for i, s in states if i not in done]
-    timing = {"seconds": 0.0, "env_steps": 0, "episodes": len(todo)}
+    timing = {**no_timing(), "episodes": len(todo)}
     t0 = time.perf_counter()
     for state, seed in todo:
         video = (videos or {}).get(state)
@@ -106,30 +111,6 @@ def run_states(
             on_episode(e)
     timing["seconds"] = round(time.perf_counter() - t0, 3)
     return timing
-
-
-def evaluate_states(
-    env: Any,
-    pretrained: Path,
-    states: list[tuple[int, int]],
-    folder: Path,
-    state_key: str,
-    env_state_keys: list[str],
-    max_steps: int,
-    videos: dict[int, Path] | None = None,
-    fps: int = 10,
-    on_episode: Any = None,
-) -> tuple[list[dict], dict]:
-    """Roll the checkpoint out from every state not finished in ``folder`` yet (``run_states``); returns
-    (episodes in state order, timing of this call: seconds and env steps)."""
-    done = finished_episodes(folder)
-    timing = {"seconds": 0.0, "env_steps": 0, "episodes": 0}
-    if any(i not in done for i, _ in states):
-        loaded = LoadedPolicy.load(pretrained)
-        timing = run_states(
-            env, loaded, states, folder, state_key, env_state_keys, max_steps, videos, fps, on_episode
-        )
-    return collect_episodes(folder, states), timing
 
 
 def collect_episodes(folder: Path, states: list[tuple[int, int]]) -> list[dict]:

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from sim_eval.ray_pool import CheckpointsFailed, RayEvaluator, describe, worker_name
+from sim_eval.ray_pool import CheckpointsFailed, RayEvaluator, answer_block
 
 DEFAULT_BLOCK = 5  # states per block: a 50-state bank spreads over 10 actors
 
@@ -75,8 +75,7 @@ class SceneActor:
         (the block's finished episodes keep their files)."""
         from sim_eval.maniskill.checkpoint_eval import LoadedPolicy, run_states
 
-        where, n = worker_name(), len(block.states)
-        try:
+        def load() -> None:
             if self._env is None or self._image_size != block.image_size:
                 from sim_eval.maniskill.scene import make_env
 
@@ -86,14 +85,9 @@ class SceneActor:
             if self._loaded is None or str(self._loaded.path) != block.pretrained:
                 self._loaded = None
                 self._loaded = LoadedPolicy.load(Path(block.pretrained))
-        except Exception as e:  # noqa: BLE001 - reported with the checkpoint and the worker
-            return {
-                "key": block.key,
-                "n": n,
-                "worker": where,
-                "error": f"cannot load {block.pretrained}: {describe(e)}",
-            }
-        try:
+
+        def run() -> dict:
+            videos = {i: Path(v) for i, v in block.videos}
             timing = run_states(
                 self._env,
                 self._loaded,
@@ -102,17 +96,12 @@ class SceneActor:
                 block.state_key,
                 list(block.env_state_keys),
                 block.max_steps,
-                {i: Path(v) for i, v in block.videos},
+                videos,
                 block.fps,
             )
-        except Exception as e:  # noqa: BLE001 - the finished episodes of the block have their files
-            return {
-                "key": block.key,
-                "n": n,
-                "worker": where,
-                "error": f"{block.label()} failed: {describe(e)}",
-            }
-        return {"key": block.key, "n": n, "worker": where, "timing": timing}
+            return {"timing": timing}
+
+        return answer_block(block.key, len(block.states), block.pretrained, block.label(), load, run)
 
 
 def evaluate_all(
@@ -125,6 +114,8 @@ def evaluate_all(
     key that had a failed block. ``on_block`` gets every block's answer as it comes in (a progress bar);
     ``on_checkpoint(key, timing)`` is called when the last block of a key without failures is in, with
     the summed timing of its blocks (seconds are actor seconds)."""
+    from sim_eval.maniskill.checkpoint_eval import no_timing
+
     left: dict[str, int] = {}
     for b in blocks:
         left[b.key] = left.get(b.key, 0) + 1
@@ -142,7 +133,7 @@ def evaluate_all(
             if "error" in answer:
                 errors.setdefault(k, f"{answer['error']} (worker {answer['worker']})")
             else:
-                t = timing.setdefault(k, {"seconds": 0.0, "env_steps": 0, "episodes": 0})
+                t = timing.setdefault(k, no_timing())
                 for name in t:
                     t[name] += answer["timing"][name]
             if on_block is not None:

@@ -134,14 +134,14 @@ def _evaluate_local(
 ) -> dict[str, str]:
     """Evaluate ``pending`` one after the other in one scene of this process, ``finish(pending, timing)``
     as each ends; no failures to return (an error is raised)."""
-    from sim_eval.maniskill.checkpoint_eval import evaluate_states
+    from sim_eval.maniskill.checkpoint_eval import LoadedPolicy, no_timing, run_states
     from sim_eval.maniskill.features import FPS
 
     env = None
     try:
         for p in pending:
             if len(_done(p.folder, states)) == len(states):
-                finish(p, {"seconds": 0.0, "env_steps": 0, "episodes": 0})
+                finish(p, no_timing())
                 continue
             if env is None:
                 from sim_eval.maniskill.scene import make_env
@@ -154,9 +154,9 @@ def _evaluate_local(
                 bar.update(1)
                 bar.set_postfix(step=step, ok=ok[0], refresh=False)
 
-            _, timing = evaluate_states(
+            timing = run_states(
                 env,
-                p.ckpt / "pretrained_model",
+                LoadedPolicy.load(p.ckpt / "pretrained_model"),
                 states,
                 p.folder,
                 cfg.policy.state_key,
@@ -179,6 +179,7 @@ def _evaluate_ray(
     """Evaluate ``pending`` on Ray actors, blocks of ``eval.block`` states of every checkpoint in flight at
     once, ``finish(pending, timing)`` as each checkpoint's last block is in (timing in actor seconds);
     returns the first failure of each failed checkpoint, by ``_Pending.key``."""
+    from sim_eval.maniskill.checkpoint_eval import no_timing
     from sim_eval.maniskill.features import FPS
     from sim_eval.maniskill.ray_eval import blocks_of, evaluate_all
 
@@ -187,7 +188,7 @@ def _evaluate_ray(
         done = _done(p.folder, states)
         todo = [(i, s) for i, s in states if i not in done]
         if not todo:
-            finish(p, {"seconds": 0.0, "env_steps": 0, "episodes": 0})
+            finish(p, no_timing())
             continue
         blocks += blocks_of(
             p.key,
