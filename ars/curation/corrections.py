@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -109,3 +110,27 @@ def apply_segments(base: Sequence[int] | np.ndarray, segments: Sequence[Segment]
             g.start_value if n == 1 else _round(np.linspace(g.start_value, g.end_value, n))
         )
     return out
+
+
+def curve_in_force(
+    decision: Any, fingerprint: str, points: Sequence[int] | None
+) -> tuple[str, np.ndarray | None]:
+    """What a review decision (``review_store.Decision`` or None) makes of an episode's curve ``points``
+    (points per frame 0..T; None: the episode has no scored curve): ``(kind, curve in force)``.
+
+    ``kind``: "none" (no decision), "stale" (made on other recorded data than ``fingerprint``, or a
+    correction of a curve there no longer is: ignored), "accept", "exclude" (the curve is None) or
+    "correct" (the corrected curve).
+    """
+    base = None if points is None else np.asarray(points, dtype=np.int64)
+    if decision is None:
+        return "none", base
+    if decision.fingerprint != fingerprint:
+        return "stale", base
+    if decision.kind == "exclude":
+        return "exclude", None
+    if decision.kind == "correct":
+        if base is None:
+            return "stale", None
+        return "correct", apply_segments(base, segments_from_dicts(decision.segments))
+    return decision.kind, base

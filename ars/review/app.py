@@ -29,8 +29,14 @@ from fastapi import FastAPI, Form, HTTPException, Request
 from fastapi.responses import HTMLResponse, PlainTextResponse, RedirectResponse, Response
 from fastapi.templating import Jinja2Templates
 
-from ars.curation.corrections import CorrectionError, apply_segments, check_segments, parse_segments
-from ars.curation.review_store import Decision, NewDecision, ReviewStore
+from ars.curation.corrections import (
+    CorrectionError,
+    apply_segments,
+    check_segments,
+    parse_segments,
+    segments_from_dicts,
+)
+from ars.curation.review_store import NewDecision, ReviewStore
 from ars.review import queue
 from ars.review.run_data import EpisodeView, RunData
 
@@ -112,14 +118,11 @@ def make_app(data: RunData, store: ReviewStore, token: str | None = None) -> Fas
             raise HTTPException(404, f"episode {index} is not in this run")
         return v
 
-    def current() -> dict[tuple[str, int], Decision]:
-        return store.current()
-
     @app.get("/", response_class=HTMLResponse)
     def queue_page(
         request: Request, dataset: str = "", outcome: str = "", status: str = "", decision: str = ""
     ) -> Response:
-        decided = current()
+        decided = store.current()
         rows = []
         for v, p in queue.ordered(data.episodes.values()):
             d = decided.get((v.dataset, v.local_index))
@@ -164,8 +167,6 @@ def make_app(data: RunData, store: ReviewStore, token: str | None = None) -> Fas
         d = history[-1] if history else None
         corrected = None
         if d is not None and d.kind == "correct" and v.points is not None:
-            from ars.curation.corrections import segments_from_dicts
-
             corrected = apply_segments(v.points, segments_from_dicts(d.segments)).tolist()
         return templates.TemplateResponse(
             request,

@@ -25,18 +25,14 @@ def reviewed_curves(data, store) -> object:
     """The table (a pandas DataFrame) of the curves in force, see the module docstring."""
     import pandas as pd
 
-    from ars.curation.corrections import SCALE, apply_segments, segments_from_dicts
+    from ars.curation.corrections import SCALE, curve_in_force
 
     decided = store.current()
     rows = []
     for v in sorted(data.episodes.values(), key=lambda v: v.index):
-        d = decided.get((v.dataset, v.local_index))
-        if v.points is None or (d is not None and d.fingerprint == v.fingerprint and d.kind == "exclude"):
-            continue
-        pts = v.points
-        if d is not None and d.fingerprint == v.fingerprint and d.kind == "correct":
-            pts = apply_segments(v.points, segments_from_dicts(d.segments)).tolist()
-        rows += [(v.dataset, v.local_index, v.index, f, p / SCALE) for f, p in enumerate(pts)]
+        _, pts = curve_in_force(decided.get((v.dataset, v.local_index)), v.fingerprint, v.points)
+        if pts is not None:
+            rows += [(v.dataset, v.local_index, v.index, f, int(p) / SCALE) for f, p in enumerate(pts)]
     cols = ["dataset", "dataset_episode_index", "episode_index", "frame_index", "progress"]
     return pd.DataFrame(rows, columns=cols)
 

@@ -212,10 +212,3 @@ class RunData:
         if not matched:
             raise RunDataError(f"compare={other}: none of its episodes is one of this run's (same datasets?)")
         self.compare, self.compare_scorer = other, second.scorer
-
-    def frame(self, index: int, frame: int) -> np.ndarray:
-        """One frame (H, W, 3) uint8 of episode ``index`` (KeyError / IndexError when out of range)."""
-        v = self.episodes[index]
-        if not 0 <= frame <= v.last_frame:
-            raise IndexError(f"frame {frame} outside 0..{v.last_frame}")
-        return self.catalog.open(self.keys[index]).frames_at(np.array([frame]))[0]

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from ars.curation.corrections import SCALE, apply_segments, as_points, segments_from_dicts
+from ars.curation.corrections import SCALE, as_points, curve_in_force
 from ars.data.curve import densify
 from ars.data.episode_score import EpisodeScore
 
@@ -39,12 +39,11 @@ def dense_points(score: EpisodeScore, last_frame: int) -> np.ndarray:
 def excluded(decisions: Mapping[tuple[str, int], Any], trajs: Mapping[Any, Any]) -> set:
     """The episodes of ``trajs`` whose decision in force excludes them (not stale): left out before
     scoring, so no model time is spent on them."""
-    out = set()
-    for k, t in trajs.items():
-        d = decisions.get((k.dataset, k.local_index))
-        if d is not None and d.kind == "exclude" and d.fingerprint == t.fingerprint:
-            out.add(k)
-    return out
+    return {
+        k
+        for k, t in trajs.items()
+        if curve_in_force(decisions.get((k.dataset, k.local_index)), t.fingerprint, None)[0] == "exclude"
+    }
 
 
 def overlay(decisions: Mapping[tuple[str, int], Any], trajs: Mapping[Any, Any], scores: Mapping) -> Overlay:
@@ -52,20 +51,16 @@ def overlay(decisions: Mapping[tuple[str, int], Any], trajs: Mapping[Any, Any], 
     out = Overlay(dict(scores))
     for k, t in trajs.items():
         d = decisions.get((k.dataset, k.local_index))
-        if d is None:
+        s = scores.get(k)
+        base = dense_points(s, t.last_frame) if s is not None and s.status == "ok" else None
+        kind, pts = curve_in_force(d, t.fingerprint, base)
+        if kind == "none":
             continue
-        if d.fingerprint != t.fingerprint:
-            out.counts["stale"] += 1
-            continue
-        if d.kind == "exclude":
+        out.counts[kind] += 1
+        if kind == "exclude":
             out.excluded.add(k)
             out.scores.pop(k, None)
-        elif d.kind == "correct":
-            s = scores.get(k)
-            if s is None or s.status != "ok":
-                out.counts["stale"] += 1  # nothing to correct any more (the scorer's curve is gone)
-                continue
-            pts = apply_segments(dense_points(s, t.last_frame), segments_from_dicts(d.segments))
+        elif kind == "correct":
             out.scores[k] = replace(
                 s,
                 frames=list(range(t.n_frames)),
@@ -74,5 +69,4 @@ def overlay(decisions: Mapping[tuple[str, int], Any], trajs: Mapping[Any, Any], 
                 scale=SCALE,
                 extra={**s.extra, "review": {"decision": d.id, "reviewer": d.reviewer}},
             )
-        out.counts[d.kind] += 1
     return out
