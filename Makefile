@@ -2,7 +2,7 @@
 PY := .venv/bin/python
 export PYTHONUNBUFFERED := 1
 
-.PHONY: setup demo benchmark test lint bench acceptance clean-demo
+.PHONY: setup demo benchmark test test-fast stress-tests lint bench acceptance clean-demo
 
 setup:
 	@bash scripts/setup.sh
@@ -21,6 +21,15 @@ benchmark: setup
 # many tests that wait on subprocesses, servers or simulators overlap (896 tests: ~12.7 min on 2 cores; serially, 830 tests took 15-16 min).
 test: setup
 	$(PY) -m pytest -n 2 --dist loadfile
+
+# The daily tier: no simulators, Ray, browser, PostgreSQL or GPU, nothing marked slow (docs/testing.md).
+FAST := not (sim or libero or ray or browser or postgres or gpu or slow)
+test-fast: setup
+	$(PY) -m pytest -n 2 --dist loadfile -m "$(FAST)"
+
+# The whole suite under CPU load, then every test that interrupts, kills or watches a process, looped.
+stress-tests: setup
+	bash scripts/stress_tests.sh
 
 # One short run of every real part (GPU, VLM endpoint, pi0.5, simulators): make acceptance ARGS="vlm=... ..."
 acceptance: setup

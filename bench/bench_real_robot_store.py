@@ -1,7 +1,7 @@
 """Benchmark: trial-store write throughput on SQLite and on PostgreSQL, side by side, one commit per trial.
 
 SQLite: one file in WAL mode with ``synchronous=FULL``; PostgreSQL: a throwaway local server from Debian's
-binaries (``tests/real_robot/pg_server.py``: ``initdb`` in a temporary folder, fsync on, loopback TCP).
+binaries (``tests/pg_server.py``: ``initdb`` in a temporary folder, fsync on, loopback TCP).
 Prints trials/s for one writer and for two writer processes at once (timed from a common start signal,
 so process start-up is left out), and the time to read every current record and summarise: the first
 read right after the writers, then the median of three more (each on a new opening of the store). A cell logs
@@ -21,7 +21,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-sys.path.append(str(ROOT / "tests" / "real_robot"))  # pg_server: the tests' throwaway PostgreSQL
+sys.path.append(str(ROOT / "tests"))  # pg_server: the tests' throwaway PostgreSQL
 
 from real_robot.records import SessionSpec, TrialRecord  # noqa: E402
 from real_robot.report import groups  # noqa: E402

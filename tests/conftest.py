@@ -1,4 +1,5 @@
-"""Shared fixtures: tiny LeRobot datasets made once per test session (no simulator)."""
+"""Shared fixtures: tiny LeRobot datasets made once per test session (no simulator). Whether a test's real
+parts (simulators, Ray, browser, PostgreSQL, GPU) are here is decided by the ``parts`` plugin."""
 
 from __future__ import annotations
 
@@ -11,8 +12,12 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
 os.environ.setdefault("SVT_LOG", "1")  # the AV1 encoder's banner on every episode is noise
+# Ray runs its workers at nice 15: beside other load on a 2-core machine the test's actors then starve for
+# minutes. Every local Ray a test starts (in this process or a child) inherits this.
+os.environ.setdefault("RAY_worker_niceness", "0")
 
 from factories import TASK_A, TASK_B, make_dataset  # noqa: E402
+from parts import pytest_configure, pytest_runtest_setup  # noqa: E402, F401 - the parts plugin's hooks
 
 
 @pytest.fixture(scope="session")

@@ -26,6 +26,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from ars.common.hold import hold_point
 from ars.common.progress import progress_bar
 from ars.data.episode_score import EpisodeScore
 from ars.data.trajectory import EpisodeKey, Trajectory, TrajectoryError
@@ -241,6 +242,7 @@ async def _score_one(
         runs += 1
     score.extra = {**(score.extra or {}), "runs": runs, "infra_runs": infra}
     cache.put(traj, score)
+    hold_point("scoring.episode_written")
     return score
 
 

@@ -17,11 +17,14 @@ name is read back wins, the other skips the episode.
 
 from __future__ import annotations
 
+import logging
 import os
 import socket
 import time
 import uuid
 from pathlib import Path
+
+log = logging.getLogger(__name__)
 
 
 def worker_id() -> str:
@@ -50,6 +53,7 @@ class Leases:
         self.ttl_s = float(ttl_s)
         self.owner = owner or worker_id()
         self.held: set[Path] = set()
+        self.taken_over: list[tuple[Path, str | None, str]] = []  # (lease, previous owner, why it was stale)
 
     def path(self, dataset: str, local_index: int) -> Path:
         return self.folder / dataset / f"{local_index:06d}.lease"
@@ -61,11 +65,20 @@ class Leases:
             return None
 
     def stale(self, p: Path) -> bool:
+        return self._why_stale(p) is not None
+
+    def _why_stale(self, p: Path) -> str | None:
+        """Why the lease at ``p`` may be taken over (its owner's process on this host is gone, or it was not
+        renewed within ``ttl_s``), or None while its owner may still be alive."""
         try:
-            expired = time.time() - p.stat().st_mtime > self.ttl_s
+            age = time.time() - p.stat().st_mtime
         except FileNotFoundError:
-            return True
-        return expired or dead_on_this_host(self._owner_of(p))
+            return "gone"
+        if dead_on_this_host(self._owner_of(p)):
+            return "its process on this host is gone"
+        if age > self.ttl_s:
+            return f"not renewed for {age:.0f} s (ttl {self.ttl_s:g} s)"
+        return None
 
     def acquire(self, dataset: str, local_index: int) -> bool:
         """True when this worker now holds the episode's lease."""
@@ -73,14 +86,20 @@ class Leases:
         try:
             fd = self._create(p)
         except FileExistsError:
-            if not self.stale(p):
-                return self._owner_of(p) == self.owner
+            previous = self._owner_of(p)
+            why = self._why_stale(p)
+            if why is None:
+                return previous == self.owner
             tmp = p.with_name(f"{p.name}.{uuid.uuid4().hex[:8]}")
             tmp.write_text(self.owner)
             os.replace(tmp, p)  # take over a dead worker's lease
             time.sleep(0.05)
             if self._owner_of(p) != self.owner:
                 return False
+            self.taken_over.append((p, previous, why))
+            log.warning(
+                "took over the lease of episode %s/%06d from %s: %s", dataset, local_index, previous, why
+            )
         else:
             with os.fdopen(fd, "w") as f:
                 f.write(self.owner)
@@ -112,13 +131,15 @@ class Leases:
         self.held.discard(p)
 
     def sweep(self) -> int:
-        """Delete stale leases (dead owners) and empty folders; live workers' leases stay. Returns the
-        number of lease files removed."""
+        """Delete stale leases (dead owners), leases of this owner that this worker no longer holds (left by
+        an earlier life of the same owner, e.g. a restarted Ray shard killed after writing a score, before
+        releasing its lease) and empty folders; live workers' leases stay. Returns the number of lease files
+        removed."""
         if not self.folder.is_dir():
             return 0
         removed = 0
         for p in self.folder.glob("*/*.lease*"):
-            if p not in self.held and self.stale(p):
+            if p not in self.held and (self.stale(p) or self._owner_of(p) == self.owner):
                 p.unlink(missing_ok=True)
                 removed += 1
         for d in [*self.folder.glob("*"), self.folder]:

@@ -26,6 +26,7 @@ from typing import Any
 
 from ars.common import atomic
 from ars.common.cli_args import Arg, parse_or_exit
+from ars.common.hold import hold_point
 from ars.common.progress import progress_bar
 from sim_eval.libero.runtime import LiberoUnavailable, prepare
 from sim_eval.libero.suites import Suite, get_suite
@@ -284,6 +285,7 @@ def _run(job: Job, env: Any = None) -> dict:
         video = w["out"] / "videos" / f"{rollout_name(job)}.mp4"
         result["video"] = str(write_video(frames, video, fps=20))
     atomic.write_json(result_path(w["out"], job), result)
+    hold_point("libero.rollout_written")
     return result
 
 

@@ -41,7 +41,7 @@ class PtyProcess:
         self.text += chunk.decode("utf-8", errors="replace").replace("\r\n", "\n")
         return True
 
-    def expect(self, pattern: str, timeout: float = 30.0) -> re.Match:
+    def expect(self, pattern: str, timeout: float = 300.0) -> re.Match:
         """Wait for a regex after the previous match; fails with the screen so far."""
         deadline = time.monotonic() + timeout
         rx = re.compile(pattern)
@@ -65,7 +65,7 @@ class PtyProcess:
         os.kill(self.proc.pid, signal.SIGKILL)
         self.proc.wait(timeout=30)
 
-    def wait(self, timeout: float = 30.0) -> int:
+    def wait(self, timeout: float = 300.0) -> int:
         deadline = time.monotonic() + timeout
         while self.proc.poll() is None and time.monotonic() < deadline:
             self._read(0.1)

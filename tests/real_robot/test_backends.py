@@ -9,7 +9,7 @@ import socket
 
 import pandas as pd
 import pytest
-from conftest import make_spec, run_cli
+from rr_helpers import make_spec, run_cli
 
 from real_robot.records import TrialRecord
 from real_robot.store import StoreError, TrialStore
@@ -43,6 +43,7 @@ def _comparable_summary(out):
     return {k: v for k, v in s.items() if not k.startswith("_")}
 
 
+@pytest.mark.postgres
 def test_both_backends_give_identical_results(pg, tmp_path):
     sqlite, postgres = tmp_path / "cell.db", pg.new_database()
     outs = {}
@@ -60,6 +61,7 @@ def test_both_backends_give_identical_results(pg, tmp_path):
     assert len(a) == 76 and a.equals(b)  # 75 trials, one of them with two revisions
 
 
+@pytest.mark.postgres
 def test_the_password_never_shows(pg, tmp_path):
     url = pg.new_database()
     _fill(url)
@@ -70,6 +72,7 @@ def test_the_password_never_shows(pg, tmp_path):
     assert "ars:***@127.0.0.1" in "".join(r.stdout for r in outputs)
 
 
+@pytest.mark.postgres
 def test_bad_servers_are_named_without_the_password(pg):
     name = pg.new_database().rsplit("/", 1)[1]
     wrong = pg.url(name, password="not-the-password")

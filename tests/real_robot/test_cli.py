@@ -6,7 +6,7 @@ import json
 
 import pandas as pd
 import pytest
-from conftest import make_spec, run_cli
+from rr_helpers import make_spec, run_cli
 
 from real_robot.__main__ import main
 from real_robot.records import TrialRecord

@@ -10,7 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from conftest import HERE, REPO, cli_env, make_spec
+from rr_helpers import HERE, REPO, cli_env, make_spec
 from writer_proc import OWN, SHARED_RACE, SHARED_SAME
 
 from real_robot.store import TrialStore
@@ -83,7 +83,9 @@ def test_two_processes_writing_hundreds_of_trials(tmp_path, db):
 
 
 def test_sigkill_mid_session_loses_nothing_committed_and_resumes(db):
-    n = 400
+    # More trials than the writer can commit while the test is not reading: once the pipe is full it blocks
+    # on its next acknowledgement, so it is always alive, mid-session, when the kill comes.
+    n = 100_000
     with TrialStore.open(db) as st:
         st.create_session(make_spec("ars_ref", trials=n))
     p = _writer("steady", str(db), "ars_ref", str(n))

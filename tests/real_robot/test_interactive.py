@@ -8,8 +8,8 @@ import sqlite3
 import sys
 
 import pytest
-from conftest import REPO, cli_env, make_spec
 from pty_driver import PtyProcess
+from rr_helpers import REPO, cli_env, make_spec
 
 from real_robot.schedule import interleaved
 from real_robot.store import TrialStore

@@ -5,7 +5,7 @@ from __future__ import annotations
 import sqlite3
 
 import pytest
-from conftest import make_spec
+from rr_helpers import make_spec
 from sqlalchemy import select
 
 from real_robot import schema

@@ -8,7 +8,7 @@ import threading
 
 import numpy as np
 import pytest
-from conftest import REPO
+from rr_helpers import REPO
 
 from real_robot.records import check_telemetry
 from real_robot.telemetry import (

@@ -19,9 +19,9 @@ from tiny_pi05 import install_tiny_tokenizer  # noqa: E402
 pytestmark = [pytest.mark.sim, pytest.mark.slow]
 
 
-def _run(tmp_path: Path, *flags: str) -> dict:
+def _run(tmp_path: Path, *flags: str, **env_extra: str) -> dict:
     install_tiny_tokenizer(tmp_path / "hf")
-    env = dict(os.environ, HF_HOME=str(tmp_path / "hf"), HF_HUB_OFFLINE="1", SVT_LOG="1")
+    env = dict(os.environ, HF_HOME=str(tmp_path / "hf"), HF_HUB_OFFLINE="1", SVT_LOG="1", **env_extra)
     proc = subprocess.run(
         [sys.executable, str(HERE / "acceptance_smoke.py"), str(tmp_path / "out"), *flags],
         capture_output=True,
@@ -42,7 +42,8 @@ def _step(r: dict, prefix: str) -> dict:
     return next(s for s in r["steps"] if s["name"].startswith(prefix))
 
 
-def test_every_step_runs_with_the_test_doubles(renderer, tmp_path):
+@pytest.mark.libero  # its MuJoCo step renders through EGL
+def test_every_step_runs_with_the_test_doubles(tmp_path):
     r = _run(tmp_path)
     assert r["code"] == 0, r["stdout"][-3000:]
     assert [s["name"].split(":")[0] for s in r["steps"]] == ["environment"] * 4 + ["VLM"] * 3 + [
@@ -72,18 +73,16 @@ def test_every_step_runs_with_the_test_doubles(renderer, tmp_path):
 
 
 def test_a_down_endpoint_and_no_gpu_are_named_and_the_rest_runs(tmp_path):
-    r = _run(tmp_path, "nocpu", "down", "arg=steps=vlm,policy,evaluation")
+    # CUDA_VISIBLE_DEVICES="" hides any GPU, so the no-GPU path is checked on every machine
+    r = _run(tmp_path, "nocpu", "down", "arg=steps=vlm,policy,evaluation", CUDA_VISIBLE_DEVICES="")
     assert r["code"] == 1
     pre = _step(r, "VLM: endpoint")
     assert pre["status"] == "fail" and "endpoint and model" in pre["reason"] and pre["fix"]
     assert _step(r, "VLM: ARS")["status"] == "skip"
     assert _step(r, "VLM: token")["status"] == "pass"  # the estimate sends no request
-    import torch
-
     pol = _step(r, "policy")
-    if not torch.cuda.is_available():
-        assert pol["status"] == "skip" and "no CUDA device" in pol["reason"] and "cpu=true" in pol["fix"]
-        assert _step(r, "evaluation")["status"] == "skip"
+    assert pol["status"] == "skip" and "no CUDA device" in pol["reason"] and "cpu=true" in pol["fix"]
+    assert _step(r, "evaluation")["status"] == "skip"
     assert "What to change:" in r["stdout"] and "Traceback" not in r["stdout"]
 
 
@@ -92,3 +91,11 @@ def test_a_missing_checkpoint_is_a_named_failure(tmp_path):
     assert r["code"] == 1
     pol = _step(r, "policy")
     assert pol["status"] == "fail" and "no_such_checkpoint" in pol["reason"], pol
+
+
+@pytest.mark.gpu
+def test_on_a_gpu_the_torch_step_passes_and_the_policy_is_fine_tuned_and_rolled_out_there(tmp_path):
+    r = _run(tmp_path, "nocpu", "arg=steps=environment,policy,evaluation")
+    gpu = _step(r, "environment: torch")
+    assert gpu["status"] == "pass", gpu
+    assert _step(r, "policy")["status"] == "pass" and _step(r, "evaluation")["status"] == "pass"

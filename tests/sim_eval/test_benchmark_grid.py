@@ -30,7 +30,7 @@ def _run(args: list[str], cwd: Path = REPO) -> subprocess.CompletedProcess:
 
 
 @pytest.fixture(scope="module")
-def grid(renderer, tmp_path_factory):
+def grid(tmp_path_factory):
     root = tmp_path_factory.mktemp("benchmark")
     args = ["-m", "sim_eval.benchmark", f"out={root / 'out'}", "methods=vanilla,privileged", "seeds=0"]
     args += [*SIZES, f"paths.data_dir={root / 'data'}", *TINY_JOB]
@@ -136,7 +136,7 @@ def test_bad_input_is_named(grid, tmp_path):
     assert missing.returncode == 2 and "benchmark_data" in missing.stderr
 
 
-def test_rendering_is_a_separate_replay_pass(renderer, tmp_path):
+def test_rendering_is_a_separate_replay_pass(tmp_path):
     from sim_eval.maniskill.benchmark_data import BenchmarkArgs, build
 
     out = tmp_path / "data"

@@ -41,7 +41,8 @@ def _train(tiny_data, tmp_path, run, *extra):
     return subprocess.run(args, capture_output=True, text=True, cwd=tmp_path)
 
 
-def test_curate_train_evaluate_then_evaluate_alone_resumes(renderer, tiny_data, tmp_path):
+@pytest.mark.ray  # its evaluation runs again on a local Ray
+def test_curate_train_evaluate_then_evaluate_alone_resumes(tiny_data, tmp_path):
     proc = _train(tiny_data, tmp_path, "run", "stages=[curate,train,evaluate]")
     assert proc.returncode == 0, proc.stderr[-3000:]
     run = tmp_path / "run"

@@ -8,7 +8,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -43,45 +42,44 @@ def test_ray_settings_without_executor_ray_are_refused(tmp_path, capsys):
     assert "ray settings need executor=ray" in capsys.readouterr().err
 
 
-def test_an_unreachable_ray_address_is_named_at_once(tmp_path, capsys):
-    pytest.importorskip("ray")
+@pytest.mark.ray
+def test_an_unreachable_ray_address_is_named_at_once(tmp_path, capsys, monkeypatch):
     import socket
 
+    import ray
+
     from sim_eval.libero.sweep import main as sweep
+
+    def no_init(*args, **kwargs):  # Ray's own connection attempt would retry for minutes
+        raise AssertionError("ray.init was called for an address that takes no connection")
+
+    monkeypatch.setattr(ray, "init", no_init)
 
     with socket.socket() as s:  # a port nobody listens on
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    t0 = time.monotonic()
     args = [f"runs={tmp_path}", f"results={tmp_path / 'r'}", "executor=ray", f"ray.address=127.0.0.1:{port}"]
     assert sweep(args) == 2
     err = capsys.readouterr().err
     assert (
         f"cannot reach the Ray cluster at ray.address='127.0.0.1:{port}'" in err and "ray start --head" in err
     )
-    assert time.monotonic() - t0 < 30  # not Ray's minutes of retries
 
 
 def _files(root: Path) -> dict[str, int]:
     return {str(p.relative_to(root)): p.stat().st_mtime_ns for p in root.rglob("rollouts/*.json")}
 
 
-def _wait_for(what: str, cond, proc: subprocess.Popen, log: Path, timeout: float = 300.0):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        value = cond()
-        if value:
-            return value
-        if proc.poll() is not None:
-            break
-        time.sleep(0.1)
-    raise AssertionError(f"timed out waiting for {what}; sweep log:\n{log.read_text()[-4000:]}")
+ROLLOUT = "libero.rollout_written"  # the hold point after a rollout's result file is written
 
 
 @pytest.mark.libero
+@pytest.mark.ray
 @pytest.mark.slow
 def test_watch_on_ray_survives_a_killed_actor_picks_up_new_checkpoints_and_names_a_bad_one(tmp_path):
-    pytest.importorskip("ray")
+    """Every actor holds after each rollout it writes while the hold is armed, so the interrupt and the kill
+    land mid-way by construction, whatever the machine's speed."""
+    from process_sync import Holds, wait_for
     from tiny_libero_policy import save_tiny_act
 
     runs, results = tmp_path / "runs", tmp_path / "results"
@@ -99,39 +97,43 @@ def test_watch_on_ray_survives_a_killed_actor_picks_up_new_checkpoints_and_names
     cmd = [sys.executable, "-m", "sim_eval.libero.sweep", f"runs={runs}", f"results={results}"]
     cmd += ["every=2", "tasks=0", "rollouts=4", "block=2", "max_steps=4", "image_size=64", "videos=0"]
     cmd += ["poll_s=1", "executor=ray", "ray.local_cpus=2", "ray.eval.actors=2", "ray.eval.num_cpus=0.5"]
-    env = {**os.environ, "PYTHONPATH": f"{REPO}{os.pathsep}{REPO / 'tests' / 'sim_eval'}"}
+    holds = Holds(tmp_path / "holds")
+    env = {**os.environ, **holds.env, "PYTHONPATH": f"{REPO}{os.pathsep}{REPO / 'tests' / 'sim_eval'}"}
     first = results / "ars" / "seed_1" / "step_2"
 
-    # a sweep interrupted mid-way (Ctrl-C) ...
+    # a sweep interrupted mid-way (Ctrl-C) while its actors are held after their first rollout ...
+    holds.arm(ROLLOUT)
     log = tmp_path / "sweep1.log"
     with log.open("w") as out:
         proc = subprocess.Popen(cmd, cwd=REPO, stdout=out, stderr=subprocess.STDOUT, env=env)
     try:
-        _wait_for("a first rollout", lambda: _files(first), proc, log)
+        wait_for("an actor held after its first rollout", lambda: holds.reached(ROLLOUT), proc, log)
     finally:
         proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=60) == 130
+        code = proc.wait(timeout=120)
+    assert code == 130, log.read_text()[-4000:]
     assert "interrupted: finished rollouts" in log.read_text()
     interrupted = _files(first)
-    assert 0 < len(interrupted) < 4, "the sweep was not stopped mid-way"
+    assert 0 < len(interrupted) <= 2, "each of the 2 actors holds after its first rollout"
 
-    # ... is restarted as a watcher: an actor is SIGKILLed mid-block, a checkpoint appears later
+    # ... is restarted as a watcher: an actor held after a new rollout (mid-block) is SIGKILLed, then the
+    # hold is released; a checkpoint appears later
+    holds.forget(ROLLOUT)
     log = tmp_path / "sweep.log"
     with log.open("w") as out:
         proc = subprocess.Popen(cmd + ["watch=true"], cwd=REPO, stdout=out, stderr=subprocess.STDOUT, env=env)
     try:
-        before = _wait_for(
-            "a rollout after the restart",
-            lambda: len(_files(first)) > len(interrupted) and _files(first),
-            proc,
-            log,
-        )
-        pids = _wait_for("a Ray evaluation actor", lambda: actor_pids("EvalActor"), proc, log)
-        os.kill(pids[0], signal.SIGKILL)
+        held = wait_for("a held rollout of the restart", lambda: holds.reached(ROLLOUT), proc, log)
+        before = _files(first)
+        assert len(before) > len(interrupted), "the restart wrote a new rollout before holding"
+        victim = held[0]["pid"]
+        assert victim in actor_pids("EvalActor"), "the held process is a Ray evaluation actor"
+        os.kill(victim, signal.SIGKILL)
+        holds.release(ROLLOUT)
         # a checkpoint written after the watcher started, and the end of training
         save_tiny_act(ckpts / "000004" / "pretrained_model")
         (run / "train" / "summary.json").write_text("{}")
-        _wait_for("the aggregate", (results / "summary.json").is_file, proc, log, timeout=240)
+        wait_for("the aggregate", (results / "summary.json").is_file, proc, log)
     finally:
         proc.send_signal(signal.SIGINT)
         try:

@@ -23,7 +23,7 @@ COUNTS = {"demo": 1, "rollout": 2}
 
 
 @pytest.fixture(scope="module")
-def built(renderer, tmp_path_factory) -> tuple[Path, dict[str, Path]]:
+def built(tmp_path_factory) -> tuple[Path, dict[str, Path]]:
     out = tmp_path_factory.mktemp("demo_build")
     return out, build_demo_data(out, **BUILD)
 

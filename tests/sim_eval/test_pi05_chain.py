@@ -22,7 +22,7 @@ from tiny_pi05 import run_script  # noqa: E402
 pytestmark = [pytest.mark.sim, pytest.mark.slow]
 
 
-def test_reduced_pi05_trains_resumes_and_is_evaluated(renderer, tmp_path):
+def test_reduced_pi05_trains_resumes_and_is_evaluated(tmp_path):
     r = run_script(POLICY_TESTS / "pi05_chain_smoke.py", tmp_path)
     assert r["train"]["steps"] == 2 and r["train"]["checkpoints"] == ["000001", "000002"]
     assert r["resumed"]["steps"] == 3 and r["resumed"]["resumed_from"].endswith("000002")

@@ -12,7 +12,7 @@ from ars.common.config import REPO_ROOT
 
 @pytest.mark.sim
 @pytest.mark.slow
-def test_readme_scripting_example_runs(tmp_path, renderer):
+def test_readme_scripting_example_runs(tmp_path):
     out = tmp_path / "mix"
     gen = subprocess.run(
         [sys.executable, "-m", "sim_eval.maniskill.benchmark_data", f"out={out}", "rollouts=3", "experts=1",

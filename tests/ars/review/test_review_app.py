@@ -142,7 +142,6 @@ def test_a_second_scorer_is_compared(curated, tiny_data, tmp_path):
 
 def test_the_command_serves_the_run(curated, tmp_path):
     import socket
-    import time
 
     import httpx
 
@@ -150,32 +149,38 @@ def test_the_command_serves_the_run(curated, tmp_path):
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "ars.review",
-            f"run={run}",
-            f"db={tmp_path / 'r.db'}",
-            f"port={port}",
-            "token=abc",
-        ],
-        cwd=REPO_ROOT,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
+    from process_sync import wait_for
+
+    log = tmp_path / "review.log"
+    with log.open("w") as f:
+        proc = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "ars.review",
+                f"run={run}",
+                f"db={tmp_path / 'r.db'}",
+                f"port={port}",
+                "token=abc",
+            ],
+            cwd=REPO_ROOT,
+            stdout=f,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+
+    def page():
+        try:
+            return [httpx.get(f"http://127.0.0.1:{port}/?token=abc", timeout=60)]
+        except httpx.TransportError:  # not listening yet
+            return None
+
     try:
-        deadline, page = time.monotonic() + 60, None
-        while time.monotonic() < deadline and proc.poll() is None:
-            try:
-                page = httpx.get(f"http://127.0.0.1:{port}/?token=abc", timeout=5)
-                break
-            except httpx.TransportError:
-                time.sleep(0.3)
-        assert page is not None and page.status_code == 200 and "Review queue" in page.text
-        assert httpx.get(f"http://127.0.0.1:{port}/", timeout=5).status_code == 401
+        (first,) = wait_for("the review page to answer", page, proc, log)
+        assert first.status_code == 200 and "Review queue" in first.text
+        assert httpx.get(f"http://127.0.0.1:{port}/", timeout=60).status_code == 401
     finally:
         proc.terminate()
-        out = proc.communicate(timeout=30)[0]
+        proc.wait(timeout=60)
+    out = log.read_text()
     assert "review: 5 episodes" in out and "abc" not in out  # the token is never printed

@@ -1,6 +1,7 @@
 """The review pages in a real browser: Debian's headless Chromium driven by Selenium through Debian's
 chromedriver (nothing is downloaded), against the real server (uvicorn) over a curated run (ARS with the
-sim_oracle TEST DOUBLE). Without Chromium the test skips, except under ``CI=true``, where it fails.
+sim_oracle TEST DOUBLE). Without Chromium the test skips, except under ``CI=true``, where it fails
+(the ``browser`` marker; ``tests/parts.py`` decides).
 
 Set ``ARS_SCREENSHOTS=<folder>`` to keep the screenshots of both pages (the README's come from here).
 """
@@ -24,16 +25,6 @@ pytestmark = [pytest.mark.browser, pytest.mark.slow]
 CHROMIUM, DRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
 
 
-def _need_browser() -> None:
-    missing = [p for p in (CHROMIUM, DRIVER) if not Path(p).exists()]
-    if not missing:
-        return
-    why = f"{', '.join(missing)} missing: apt-get install -y chromium chromium-driver (make setup, as root)"
-    if os.environ.get("CI") == "true":
-        pytest.fail(f"CI=true and the browser test cannot run: {why}", pytrace=False)
-    pytest.skip(why)
-
-
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -52,7 +43,7 @@ def server(curated, tmp_path):
     )
     thread = threading.Thread(target=srv.run, daemon=True)
     thread.start()
-    deadline = time.monotonic() + 30
+    deadline = time.monotonic() + 300  # a bound for failures only
     while not srv.started and time.monotonic() < deadline:
         time.sleep(0.05)
     assert srv.started, "the review server did not start"
@@ -63,7 +54,6 @@ def server(curated, tmp_path):
 
 @pytest.fixture
 def browser():
-    _need_browser()
     from selenium import webdriver
     from selenium.webdriver.chrome.service import Service
 

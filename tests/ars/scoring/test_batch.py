@@ -111,7 +111,7 @@ def _both(tiny_data, tmp_path, scorer):
     return cat, ScoreCache(tmp_path, scorer.provenance())
 
 
-def test_concurrent_episodes_and_a_killed_run_resumes_without_rescoring(tiny_data, tmp_path):
+def test_concurrent_episodes_and_a_run_interrupted_by_ctrl_c_resumes_without_rescoring(tiny_data, tmp_path):
     import pytest
 
     s = SlowAsyncScorer(interrupt_at=4)
@@ -194,3 +194,15 @@ def test_infrastructure_failures_stop_being_retried_after_max_infra_runs(tiny_da
     one = next(iter(out.values()))
     assert one.extra["runs"] == 0 and one.extra["infra_runs"] == 3
     assert "failed this episode in 3 runs: given up (curation.max_infra_runs=3" in one.error
+
+
+def test_sweep_removes_a_lease_left_by_an_earlier_life_of_the_same_owner(tmp_path):
+    """A Ray shard's owner name outlives its process: a shard killed after writing a score but before
+    releasing the lease leaves it behind; the restarted shard, finding the score cached, never takes the
+    lease again, so its sweep must remove it (another owner's fresh lease stays)."""
+    from ars.scoring.leases import Leases
+
+    Leases(tmp_path, ttl_s=600, owner="shard-0").acquire("d", 1)  # the killed life
+    Leases(tmp_path, ttl_s=600, owner="shard-1").acquire("d", 2)  # another shard, alive
+    assert Leases(tmp_path, ttl_s=600, owner="shard-0").sweep() == 1
+    assert [p.name for p in tmp_path.rglob("*.lease")] == ["000002.lease"]

@@ -117,41 +117,58 @@ def test_every_episode_ends_scored_or_failed_with_a_reason_under_the_fault_mix(
 def test_a_sigkilled_run_restarts_at_once_and_finishes_the_in_flight_episodes_concurrently(
     rollouts, tmp_path
 ):
+    """The first run holds after writing its third score (a hold point: the episode's lease and the other
+    in-flight ones are still held) and is SIGKILLed there; the restart takes over the dead run's leases at
+    once (it says so: the owner's process is gone, no wait for the lease TTL) and scores the rest."""
+    from process_sync import Holds, wait_for
+
     cache, out = tmp_path / "cache", tmp_path / "out"
-    env = {**os.environ, "ARS_TEST_VLM_KEY": SECRET, "PYTHONUNBUFFERED": "1"}
+    holds = Holds(tmp_path / "holds")
+    holds.arm("scoring.episode_written", let_through=2)
+    env = {**os.environ, **holds.env, "ARS_TEST_VLM_KEY": SECRET, "PYTHONUNBUFFERED": "1"}
+    log = tmp_path / "first.log"
     with ScriptedOpenAIServer(default=ars_reply, api_key=SECRET, latency_s=0.1) as server:
         cmd = [sys.executable, "-m", "ars.score", f"out={out}", *_overrides(server.url, rollouts, cache)]
-        first = subprocess.Popen(
-            cmd, cwd=REPO_ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT
-        )
-        deadline = time.monotonic() + 120
-        while len(_score_files(cache)) < 3 and time.monotonic() < deadline and first.poll() is None:
-            time.sleep(0.05)
-        assert first.poll() is None, first.communicate()[0].decode()[-3000:]
-        first.send_signal(signal.SIGKILL)
-        first.wait()
+        with log.open("w") as f:
+            first = subprocess.Popen(cmd, cwd=REPO_ROOT, env=env, stdout=f, stderr=subprocess.STDOUT)
+        try:
+            held = wait_for("its third score", lambda: holds.reached("scoring.episode_written"), first, log)
+        finally:
+            first.send_signal(signal.SIGKILL)
+            first.wait(timeout=60)
+        assert held[0]["pid"] == first.pid
         before = _score_files(cache)
-        held = _leases(cache)
-        assert 3 <= len(before) < N_ROLLOUTS and held, (len(before), held)
+        held_leases = _leases(cache)
+        assert len(before) == 3 and held_leases, (len(before), held_leases)
+        scored = {name.split("-")[0] for name in before}
+        owners = {  # the leases of episodes in flight (the held one is scored: its lease is only swept)
+            f"{p.parent.name}/{p.name.split('.')[0]}": p.read_text().strip()
+            for p in held_leases
+            if p.name.split(".")[0] not in scored
+        }
+        assert owners, "episodes were in flight when the run was killed"
+        holds.release("scoring.episode_written")
         server.max_in_flight = 0
-        t0 = time.perf_counter()
-        again = subprocess.run(cmd, cwd=REPO_ROOT, env=env, capture_output=True, text=True, timeout=300)
-        restart_s = time.perf_counter() - t0
+        again = subprocess.run(cmd, cwd=REPO_ROOT, env=env, capture_output=True, text=True, timeout=600)
     assert again.returncode == 0, again.stdout + again.stderr
     after = _score_files(cache)
     scoring_s = json.loads((out / "curate" / "summary.json").read_text())["seconds"]["scoring"]
     print(
-        f"killed with {len(before)} scored and {len(held)} leased; the restart scored the other "
+        f"killed with {len(before)} scored and {len(held_leases)} leased; the restart scored the other "
         f"{len(after) - len(before)} (the dead run's in-flight ones included) in {scoring_s:.1f} s of "
-        f"scoring ({restart_s:.1f} s with start-up), up to {server.max_in_flight} requests in flight"
+        f"scoring, up to {server.max_in_flight} requests in flight"
     )
     assert len(after) == N_ROLLOUTS and all(s["status"] == "ok" for _, s in after.values())
     assert all(after[name] == before[name] for name in before), "a finished episode was rescored"
-    leased = {p.name.split(".")[0] for p in held}
+    output = again.stdout + again.stderr
+    for episode, owner in owners.items():  # taken over at once: the owner is known gone, no 600 s TTL wait
+        line = f"took over the lease of episode {episode} from {owner}: its process on this host is gone"
+        assert line in output, output[-3000:]
+    leased = {p.name.split(".")[0] for p in held_leases}
     assert leased <= {n.split("-")[0] for n in after}  # the dead run's in-flight episodes are finished
     assert server.max_in_flight > 1  # taken-over episodes run concurrently, not one at a time
     assert not _leases(cache), "lease files were left behind"
     for p in [*out.rglob("*"), *cache.rglob("*")]:
         if p.is_file():
             assert SECRET.encode() not in p.read_bytes(), f"the API key leaked into {p}"
-    assert SECRET not in again.stdout + again.stderr
+    assert SECRET not in output

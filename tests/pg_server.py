@@ -32,8 +32,8 @@ def problem() -> str | None:
         return f"PostgreSQL's server binaries are not installed: {SETUP}"
     try:
         import psycopg  # noqa: F401
-    except ImportError:
-        return f"the psycopg driver is not installed: {SETUP}"
+    except ImportError as e:
+        return f"the psycopg driver cannot be imported ({e}): {SETUP}"
     if os.geteuid() == 0:
         try:
             pwd.getpwnam("postgres")
