@@ -232,6 +232,7 @@ def test_random_keep_preset_composes_and_validates():
     assert ars_compose(["curation=random_keep", "curation.random_ratio=1"]).curation.random_ratio == 1
 
 
+@pytest.mark.slow
 def test_random_keep_curate_summary_records_the_ratio_and_the_run_seed(tiny_data, tmp_path):
     import json
 

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.slow  # child pytest runs
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 MASKS = {  # part -> the package whose import the part's probe needs

@@ -10,6 +10,8 @@ from factories import datasets_override
 
 from ars.common.config import REPO_ROOT
 
+pytestmark = pytest.mark.slow  # each test runs train.py in a subprocess
+
 
 def _run(tiny_data, tmp_path, run, *extra):
     datasets = datasets_override(tiny_data["demos"], tiny_data["rollouts"])

@@ -60,6 +60,7 @@ def _launch(tiny_data, out: Path, steps: int) -> dict:
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
+@pytest.mark.slow
 def test_two_processes_draw_disjoint_shards_and_resume(tiny_data, tmp_path):
     first = _launch(tiny_data, tmp_path, steps=2)
     s = first["summary"]

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from policy.lerobot_weights import main, weights_table
 
@@ -24,6 +25,7 @@ def test_weights_table_per_frame():
     assert t["weight"][2:4].tolist() == [1.0, 0.0] and np.isnan(t["weight"][4:]).all()
 
 
+@pytest.mark.slow
 def test_export_of_a_curate_run_reads_in_lerobot(tiny_data, tmp_path):
     import subprocess
     import sys

@@ -124,6 +124,7 @@ def test_decisions_flow_back_into_curation(curated, tiny_data, tmp_path):
     assert "1 curve(s) corrected, 1 episode(s) excluded" in result["markdown"]
 
 
+@pytest.mark.slow
 def test_a_second_scorer_is_compared(curated, tiny_data, tmp_path):
     from ars.review.run_data import RunData
 
@@ -140,6 +141,7 @@ def test_a_second_scorer_is_compared(curated, tiny_data, tmp_path):
     )  # the queue names it, the page draws it
 
 
+@pytest.mark.slow
 def test_the_command_serves_the_run(curated, tmp_path):
     import socket
 

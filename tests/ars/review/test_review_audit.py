@@ -5,6 +5,7 @@ corrected episode is scored again."""
 from __future__ import annotations
 
 import pandas as pd
+import pytest
 from review_run import curate
 
 from ars.curation.review_store import NewDecision
@@ -16,6 +17,7 @@ def _cached(cache):
     return {p.name: p.stat().st_mtime_ns for p in cache.rglob("*-*.json")}
 
 
+@pytest.mark.slow
 def test_only_episodes_whose_candidate_changed_are_rescored(curated, tiny_data, tmp_path):
     _, _, run = curated
     db, table = tmp_path / "review.db", tmp_path / "reviewed.parquet"

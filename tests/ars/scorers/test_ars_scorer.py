@@ -94,6 +94,7 @@ def test_retention_keeps_the_newest_media_as_images():
     assert msgs[0]["content"][1] is img  # the history itself is untouched
 
 
+@pytest.mark.slow
 def test_curate_stage_runs_ars_with_the_oracle(tiny_data, tmp_path):
     cfg, result = curate_on_fixture(tiny_data, tmp_path, ["curation=ars_ref", "vlm=sim_oracle"])
     assert result["n_failed_episodes"] == 0
@@ -107,6 +108,7 @@ def test_curate_stage_runs_ars_with_the_oracle(tiny_data, tmp_path):
     assert again["retained_ratio"] == result["retained_ratio"]
 
 
+@pytest.mark.slow
 def test_score_cli_scores_and_dry_runs(tiny_data, tmp_path, capsys):
     from ars.score import main
 
