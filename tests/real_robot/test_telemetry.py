@@ -141,7 +141,7 @@ def test_followed_file_yields_lines_as_they_are_written(tmp_path):
             f.write(line[5:] + "\n")
             f.flush()
         f.write('{"end": true}\n')
-    reader.join(timeout=10)
+    reader.join(timeout=300)  # a bound for failures only
     assert not reader.is_alive()
     assert [s.t for s in got] == [s.t for s in samples]
 
@@ -179,7 +179,7 @@ def test_lerobot_feed_maps_observations_and_records_a_trial(tmp_path):
 
     rrd = tmp_path / "rec" / "trial_0000.rrd"
     mon = TrialMonitor(feed.for_trial("ars_ref", 0), LIMITS, rrd, "ars_ref", 0).start()
-    assert mon.timed_out.wait(timeout=20)
+    assert mon.timed_out.wait(timeout=300)  # a bound for failures only
     summary, path = mon.stop(final_event="outcome: timeout")
     feed.close()
     assert summary["timeout"].startswith("torque 4.00 N·m > limit 3 N·m")

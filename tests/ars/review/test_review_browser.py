@@ -49,7 +49,7 @@ def server(curated, tmp_path):
     assert srv.started, "the review server did not start"
     yield f"http://127.0.0.1:{port}", data, store
     srv.should_exit = True
-    thread.join(timeout=10)
+    thread.join(timeout=60)
 
 
 @pytest.fixture

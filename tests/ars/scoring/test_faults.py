@@ -52,7 +52,7 @@ def _overrides(url: str, data: Path, cache: Path, concurrency: int = 4) -> list[
         f"vlm.base_url={url}",
         "vlm.model=test-model",
         "vlm.api_key_env=ARS_TEST_VLM_KEY",
-        "vlm.timeout_s=0.6",
+        "vlm.timeout_s=2",  # a loaded machine's normal replies stay well inside; the slow faults do not
         "vlm.max_retries=3",
         "vlm.backoff_s=0.01",
         "vlm.max_backoff_s=0.05",
@@ -81,7 +81,7 @@ def test_every_episode_ends_scored_or_failed_with_a_reason_under_the_fault_mix(
 
     monkeypatch.setenv("ARS_TEST_VLM_KEY", SECRET)
     faults = FaultMix(
-        slow_s=1.6, retry_after=30, never_finish_frames=NEVER
+        slow_s=6, retry_after=30, never_finish_frames=NEVER
     )  # a Retry-After of 30 s is capped at 0.2 s
     with ScriptedOpenAIServer(default=faults, api_key=SECRET) as server:
         cfg = compose([*_overrides(server.url, rollouts, tmp_path / "cache"), f"run_dir={tmp_path / 'run'}"])

@@ -181,8 +181,9 @@ def test_a_server_that_drops_the_connection_is_a_connection_failure_not_a_timeou
 
 
 def test_timeout_is_retried(server):
-    server.script([completion("late", delay_s=1.0), completion("on time")])
-    (reply,), _ = _chat(_cfg(server, timeout_s=0.2, max_retries=1))
+    # the timeout leaves a loaded machine seconds for the on-time reply; the late one is well past it
+    server.script([completion("late", delay_s=6.0), completion("on time")])
+    (reply,), _ = _chat(_cfg(server, timeout_s=2.0, max_retries=1))
     assert reply.text == "on time" and reply.attempts == 2
 
 
