@@ -3,7 +3,8 @@ twice. A lease is a small file created exclusively (``O_EXCL``) next to the scor
 it (a heartbeat touches its mtime) while scoring and deletes it when the score is written. A lease is
 stale, and may be taken over, when its owner ran on this host and that process is gone (checked at once,
 so a restart after a crash resumes immediately), or when it was not renewed for ``ttl_s`` seconds (an
-owner on another host: its death cannot be seen from here). :meth:`Leases.sweep` removes stale leases and
+owner on another host: its death cannot be seen from here). Every takeover is logged as a warning naming the episode,
+the previous owner and why its lease was stale. :meth:`Leases.sweep` removes stale leases and
 empty folders at the end of a batch, so none are left behind.
 
 Needed when independent processes or machines score one dataset (several ``python -m ars.score`` on a
@@ -53,7 +54,6 @@ class Leases:
         self.ttl_s = float(ttl_s)
         self.owner = owner or worker_id()
         self.held: set[Path] = set()
-        self.taken_over: list[tuple[Path, str | None, str]] = []  # (lease, previous owner, why it was stale)
 
     def path(self, dataset: str, local_index: int) -> Path:
         return self.folder / dataset / f"{local_index:06d}.lease"
@@ -73,7 +73,7 @@ class Leases:
         try:
             age = time.time() - p.stat().st_mtime
         except FileNotFoundError:
-            return "gone"
+            return "the lease file was removed meanwhile"
         if dead_on_this_host(self._owner_of(p)):
             return "its process on this host is gone"
         if age > self.ttl_s:
@@ -96,7 +96,6 @@ class Leases:
             time.sleep(0.05)
             if self._owner_of(p) != self.owner:
                 return False
-            self.taken_over.append((p, previous, why))
             log.warning(
                 "took over the lease of episode %s/%06d from %s: %s", dataset, local_index, previous, why
             )
