@@ -3,8 +3,8 @@ twice. A lease is a small file created exclusively (``O_EXCL``) next to the scor
 it (a heartbeat touches its mtime) while scoring and deletes it when the score is written. A lease is
 stale, and may be taken over, when its owner ran on this host and that process is gone (checked at once,
 so a restart after a crash resumes immediately), or when it was not renewed for ``ttl_s`` seconds (an
-owner on another host: its death cannot be seen from here). Every takeover is logged as a warning naming the episode,
-the previous owner and why its lease was stale. :meth:`Leases.sweep` removes stale leases and
+owner on another host: its death cannot be seen from here). Every takeover is logged as a warning naming
+the episode, the previous owner and why its lease was stale. :meth:`Leases.sweep` removes stale leases and
 empty folders at the end of a batch, so none are left behind.
 
 Needed when independent processes or machines score one dataset (several ``python -m ars.score`` on a
