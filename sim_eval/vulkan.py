@@ -52,7 +52,8 @@ def _installed_mesa() -> str | None:
     return out.stdout.strip() or None
 
 
-def _last_error_line(text: str) -> str:
+def last_error_line(text: str) -> str:
+    """The last line of a child's output that mentions an error (else its last line), at most 300 chars."""
     lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
     errors = [ln for ln in lines if "Error" in ln or "error" in ln]
     return (errors or lines or ["no output"])[-1][:300]
@@ -70,7 +71,7 @@ def vulkan_problem() -> str | None:
     else:
         if result.returncode == 0:
             return None
-        reason = f"the render probe failed (exit code {result.returncode}): {_last_error_line(result.stderr)}"
+        reason = f"the render probe failed (exit code {result.returncode}): {last_error_line(result.stderr)}"
     mesa = _installed_mesa()
     found = (
         f" Installed mesa-vulkan-drivers: {mesa}." if mesa else " No mesa-vulkan-drivers package was found."

@@ -45,8 +45,9 @@ def _child(code: str, what: str, fix: str) -> str | None:
         return f"{what}: the probe did not finish within {PROBE_TIMEOUT_S} s; {fix}"
     if r.returncode == 0:
         return None
-    lines = [ln for ln in (r.stderr or r.stdout).splitlines() if ln.strip()] or ["no output"]
-    return f"{what}: the probe failed ({lines[-1].strip()[:300]}); {fix}"
+    from sim_eval.vulkan import last_error_line
+
+    return f"{what}: the probe failed ({last_error_line(r.stderr or r.stdout)}); {fix}"
 
 
 def _sim() -> str | None:
