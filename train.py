@@ -39,6 +39,25 @@ def validate(cfg: DictConfig) -> None:
         eval_config.validate(cfg)
 
 
+def preflight(cfg: DictConfig) -> None:
+    """The checks that need no data, before the data step: the features the scorer and policy will read
+    (against the datasets' metadata, or what the generator of data still to build declares), then the
+    scorer's endpoint (seconds), so a wrong URL or key never waits for minutes of data generation."""
+    from sim_eval import feature_check
+
+    if "curate" in cfg.stages or "train" in cfg.stages:
+        feature_check.check(cfg)
+    if (
+        "curate" in cfg.stages
+        and cfg.curation.scorer.name != "none"
+        and cfg.curation.endpoint_check == "quick"
+    ):
+        from ars.scorers import make_scorer
+        from ars.scoring.run_config import check_endpoints, scorer_params
+
+        check_endpoints(make_scorer(cfg.curation.scorer.name, **scorer_params(cfg)))
+
+
 def _stage(name: str):
     if name == "curate":
         from ars.scoring import stage_curate
@@ -98,16 +117,23 @@ def main(cfg: DictConfig) -> None:
     try:
         validate(cfg)
         run_dir, is_main = _shared_run_dir(cfg)
-        resolved = OmegaConf.to_container(cfg, resolve=True)
-        resolved["run_dir"] = str(run_dir)
+        if is_main:
+            preflight(cfg)
         results = {}
         if "curate" in cfg.stages and is_main:
             from sim_eval import dataset_build
 
-            dataset_build.build(cfg)
+            dataset_build.build(cfg)  # may point dataset roots at rendered copies: resolve after it
+        resolved = OmegaConf.to_container(cfg, resolve=True)
+        resolved["run_dir"] = str(run_dir)
         for name in cfg.stages:
             log.info("stage %s -> %s", name, run_dir / name)
             results[name] = _stage(name)(cfg, run_dir)
+            if name == "curate" and cfg.curation.export_rabc and is_main:
+                from policy.lerobot_weights import export_datasets
+
+                datasets = OmegaConf.to_container(cfg.dataset.datasets, resolve=True)
+                results[name]["rabc"] = [str(p) for p in export_datasets(run_dir, datasets)]
         if cfg.baseline == "vanilla" and {"train", "evaluate"} <= set(cfg.stages) and is_main:
             from sim_eval import vanilla_baseline
 
@@ -161,6 +187,13 @@ def main(cfg: DictConfig) -> None:
         print(f"evaluate: best checkpoint step {b['step']}, success rate {b['success_rate']:.2f}")
         last = results["evaluate"]["checkpoints"][-1]
         print(f"evaluate: final checkpoint step {last['step']}, success rate {last['success_rate']:.2f}")
+    if "evaluate" in results and results["evaluate"].get("next"):
+        r = results["evaluate"]
+        plan = f", plan {r['plan']}" if r["plan"] else ""
+        print(f"real robot: session {r['session']} in {r['db']}{plan}")
+        print(f"next:   {r['next']}")
+    if "curate" in results and results["curate"].get("rabc"):
+        print(f"RA-BC:  {', '.join(results['curate']['rabc'])} (lerobot-train --sample_weighting.type=rabc)")
     if "vanilla baseline" in results and results["vanilla baseline"]["checkpoints"]:
         last = results["vanilla baseline"]["checkpoints"][-1]
         v = "n/a" if last["vanilla"] is None else f"{last['vanilla']:.2f}"

@@ -22,16 +22,17 @@ def main(argv: list[str] | None = None) -> int:
     from hydra.errors import HydraException
     from omegaconf import OmegaConf
 
-    from ars.common.cli_args import split_own
+    from ars.common.cli_args import Arg, ArgError, split_parse
     from ars.common.config import REPO_ROOT, ConfigError, compose
     from ars.scoring import run_config, stage_curate
     from ars.scoring.dry_run import estimate
     from ars.scoring.errors import ScoringError
 
-    own, overrides = split_own(list(sys.argv[1:] if argv is None else argv), ("out", "dry_run"))
+    own_spec = {"out": Arg(str, ""), "dry_run": Arg(bool, False)}
     try:
+        own, overrides = split_parse(list(sys.argv[1:] if argv is None else argv), own_spec)
         cfg = compose(["stages=[curate]", *overrides])
-    except HydraException as e:
+    except (ArgError, HydraException) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     out = Path(own.get("out") or REPO_ROOT / "outputs" / "score" / cfg.curation.name)
@@ -39,7 +40,7 @@ def main(argv: list[str] | None = None) -> int:
     cfg.run_dir = str(out)
     try:
         run_config.validate(cfg)
-        if own.get("dry_run", "false").lower() in ("1", "true", "yes"):
+        if own["dry_run"]:
             if cfg.curation.scorer.name != "ars" or (cfg.vlm or {}).get("name") == "sim_oracle":
                 print(
                     "dry run: the token estimate covers ARS against a real endpoint only; "

@@ -17,7 +17,7 @@ progress_bars: true
 run_dir: ${hydra:runtime.output_dir}   # hydra.run.dir, or the job folder of a multirun
 
 train:
-  steps: 6000         # gradient steps at global batch size: a CPU-sized budget (see README)
+  steps: 6000         # gradient steps at global batch size: a CPU-sized budget (see docs/pipeline.md)
   batch_size: 256
   save_every: 3000
   ratio: {demo: 1.0, rollout: 1.0}   # demo:rollout draws; {demo: 0, rollout: 1} = rollouts only

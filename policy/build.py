@@ -7,6 +7,10 @@ checkpointing as options; ``pretrained: null`` starts from random weights. The G
 ``mlp_chunk``: a small MLP action-chunk policy (``policy/mlp_chunk``, registered with LeRobot) on robot state
 plus environment state: trains in about a minute on a CPU, for the curation benchmark and the demo.
 
+``act``: LeRobot's ACT on the configured cameras (``policy.cameras``) plus robot state, the policy for a
+lab's own data: camera names, image sizes and widths come from the dataset. The ResNet backbone starts from
+random init unless ``pretrained_backbone_weights`` names torchvision weights (a GPU machine's setting).
+
 ``act_small``: LeRobot's ACT at reduced width, no pretrained backbone, on robot state plus environment
 state (object and goal poses), trained from scratch on a CPU. Chunk size = the curation horizon H and
 actions executed per inference (``n_action_steps``) <= H.
@@ -58,6 +62,26 @@ def _torch_stats(stats: dict) -> dict:
     import torch
 
     return {k: {s: torch.as_tensor(np.asarray(v)) for s, v in d.items()} for k, d in stats.items()}
+
+
+def camera_args(name: str, cameras: list[str]) -> dict[str, Any]:
+    """The builder's camera argument for the resolved ``cameras``: ``cameras=`` for a builder that reads
+    several (act), ``camera=`` for one that reads one (pi05); the builder's signature says which."""
+    import inspect
+
+    if name not in POLICIES:
+        raise PolicyConfigError(f"unknown policy {name!r}; known policies: {', '.join(sorted(POLICIES))}")
+    takes = inspect.signature(POLICIES[name]).parameters
+    if "cameras" in takes:
+        return {"cameras": list(cameras)}
+    if "camera" in takes:
+        if len(cameras) != 1:
+            raise PolicyConfigError(
+                f"policy={name} reads one camera, but policy.cameras resolves to {list(cameras)}; set "
+                "policy.cameras=null (dataset.camera) or a one-camera list"
+            )
+        return {"camera": cameras[0]}
+    return {}
 
 
 def build_policy(name: str, horizon: int, dims: dict[str, int], stats: dict, params: dict) -> Built:
@@ -124,6 +148,81 @@ def act_small(
     policy = ACTPolicy(cfg)
     torch_stats = _torch_stats(stats)
     pre, post = make_act_pre_post_processors(cfg, dataset_stats=torch_stats)
+    return Built(policy, pre, post)
+
+
+@register("act")
+def act(
+    horizon: int,
+    dims: dict,
+    stats: dict,
+    cameras: list[str] | tuple[str, ...] | None = None,
+    n_action_steps: int | None = None,
+    dim_model: int = 512,
+    n_heads: int = 8,
+    dim_feedforward: int = 3200,
+    n_encoder_layers: int = 4,
+    n_decoder_layers: int = 1,
+    latent_dim: int = 32,
+    n_vae_encoder_layers: int = 4,
+    use_vae: bool = True,
+    dropout: float = 0.1,
+    kl_weight: float = 10.0,
+    vision_backbone: str = "resnet18",
+    pretrained_backbone_weights: str | None = None,
+    replace_final_stride_with_dilation: bool = False,
+    lr: float = 1e-5,
+    lr_backbone: float | None = None,
+    weight_decay: float = 1e-4,
+    temporal_ensemble_coeff: float | None = None,
+    device: str | None = None,
+) -> Built:
+    """``dims``: each camera's (C, H, W), ``observation.state`` and ``action`` widths (ImageChunks.dims)."""
+    import torch
+    from lerobot.configs.types import FeatureType, PolicyFeature
+    from lerobot.policies.act.configuration_act import ACTConfig
+    from lerobot.policies.act.modeling_act import ACTPolicy
+    from lerobot.policies.act.processor_act import make_act_pre_post_processors
+
+    state, action = "observation.state", "action"
+    cams = list(cameras) if cameras else [k for k in dims if k not in (state, action)]
+    if not cams:
+        raise PolicyConfigError("policy=act needs at least one camera (policy.cameras)")
+    missing = [c for c in cams if c not in dims or len(tuple(dims[c])) != 3]
+    if missing:
+        raise PolicyConfigError(f"policy=act: no (C, H, W) for camera(s) {missing}; have {sorted(dims)}")
+    inputs = {c: PolicyFeature(FeatureType.VISUAL, tuple(int(x) for x in dims[c])) for c in cams}
+    if state in dims:
+        inputs[state] = PolicyFeature(FeatureType.STATE, tuple(dims[state]))
+    try:
+        cfg = ACTConfig(
+            input_features=inputs,
+            output_features={action: PolicyFeature(FeatureType.ACTION, tuple(dims[action]))},
+            chunk_size=horizon,
+            n_action_steps=_action_steps(horizon, n_action_steps),
+            dim_model=dim_model,
+            n_heads=n_heads,
+            dim_feedforward=dim_feedforward,
+            n_encoder_layers=n_encoder_layers,
+            n_decoder_layers=n_decoder_layers,
+            latent_dim=latent_dim,
+            n_vae_encoder_layers=n_vae_encoder_layers,
+            use_vae=use_vae,
+            dropout=dropout,
+            kl_weight=kl_weight,
+            vision_backbone=vision_backbone,
+            pretrained_backbone_weights=pretrained_backbone_weights,
+            replace_final_stride_with_dilation=replace_final_stride_with_dilation,
+            temporal_ensemble_coeff=temporal_ensemble_coeff,
+            optimizer_lr=lr,
+            optimizer_lr_backbone=lr if lr_backbone is None else lr_backbone,
+            optimizer_weight_decay=weight_decay,
+            device=device or ("cuda" if torch.cuda.is_available() else "cpu"),
+        )
+    except (ValueError, NotImplementedError) as e:
+        raise PolicyConfigError(f"policy.params for 'act': {e}") from None
+    policy = ACTPolicy(cfg)
+    pre, post = make_act_pre_post_processors(cfg, dataset_stats=_torch_stats(stats))
     return Built(policy, pre, post)
 
 

@@ -72,8 +72,6 @@ def weights_table(
 
 def export(run_dir: Path, out: Path | None = None) -> list[Path]:
     """Write ``<out>/<dataset>_sarm_progress.parquet`` for each dataset of a curate run."""
-    from lerobot.datasets.dataset_metadata import LeRobotDatasetMetadata
-
     run_dir = Path(run_dir)
     report = run_dir / "report.json"
     selection_path = run_dir / "curate" / "selection.parquet"
@@ -82,12 +80,22 @@ def export(run_dir: Path, out: Path | None = None) -> list[Path]:
             f"{run_dir} is not a curate run directory (report.json, curate/selection.parquet)"
         )
     cfg = json.loads(report.read_text())["config"]
-    selection = pd.read_parquet(selection_path)
+    return export_datasets(run_dir, cfg["dataset"]["datasets"], out)
+
+
+def export_datasets(run_dir: Path, datasets: list[dict], out: Path | None = None) -> list[Path]:
+    """The export of the curate stage under ``run_dir`` for ``datasets`` (``name``, ``repo_id``, ``root``
+    each), written to ``out`` (default ``<run_dir>/curate/lerobot_weights``); ``train.py`` calls it right
+    after the curate stage when ``curation.export_rabc`` is set."""
+    from lerobot.datasets.dataset_metadata import LeRobotDatasetMetadata
+
+    run_dir = Path(run_dir)
+    selection = pd.read_parquet(run_dir / "curate" / "selection.parquet")
     prog_path = run_dir / "curate" / "progress.parquet"
     progress = pd.read_parquet(prog_path) if prog_path.is_file() else pd.DataFrame(columns=["dataset"])
     out = Path(out) if out else run_dir / "curate" / "lerobot_weights"
     written = []
-    for d in cfg["dataset"]["datasets"]:
+    for d in datasets:
         meta = LeRobotDatasetMetadata(d["repo_id"], root=d["root"])
         episodes = {
             int(e["episode_index"]): (int(e["dataset_from_index"]), int(e["length"])) for e in meta.episodes

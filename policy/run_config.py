@@ -21,6 +21,8 @@ def validate(cfg: Any) -> None:
         parse(list(cfg.policy.env_state_keys))
     except EnvStateError as e:
         raise ConfigError(str(e)) from None
+    if cfg.policy.inputs == "image":
+        _check_cameras(cfg)
     t = cfg.train
     for key in ("steps", "batch_size", "save_every"):
         if t[key] < 1:
@@ -34,3 +36,18 @@ def validate(cfg: Any) -> None:
                 raise ConfigError(f"{key}.{pool} must be >= 0, got {w}")
     if "curate" not in cfg.stages and not cfg.curate.from_run:
         raise ConfigError("stages without curate need curate.from_run=PATH (an earlier run directory)")
+
+
+def _check_cameras(cfg: Any) -> None:
+    """``policy.cameras`` is well formed, and a policy that reads one camera is not given a list of several
+    (``all`` is resolved against the data later, by the feature check and the train stage)."""
+    from policy.build import PolicyConfigError, camera_args
+    from policy.image_chunks import ALL, check_setting, resolve_cameras
+
+    setting = cfg.policy.get("cameras")
+    try:
+        check_setting(setting)
+        if setting != ALL:
+            camera_args(cfg.policy.name, resolve_cameras(setting, cfg.dataset.camera, {}))
+    except PolicyConfigError as e:
+        raise ConfigError(str(e)) from None

@@ -13,7 +13,7 @@ import pandas as pd
 from omegaconf import OmegaConf
 
 from ars.common import atomic
-from policy.build import build_policy
+from policy.build import build_policy, camera_args
 from policy.chunk_pools import ChunkPools, PoolError
 from policy.state_chunks import ENV_STATE, STATE, StateChunks, load_columns
 from policy.trainer import TrainSettings, train
@@ -33,10 +33,11 @@ def _chunks(cfg: Any) -> tuple[Any, dict]:
     """The chunk sampler for the policy's inputs and the input/output dimensions."""
     p, h = cfg.policy, cfg.curation.horizon
     if p.inputs == "image":
-        from policy.image_chunks import ImageChunks
+        from policy.image_chunks import ImageChunks, cameras_for, dataset_features
 
         specs = [(d.name, d.repo_id, Path(d.root)) for d in cfg.dataset.datasets]
-        chunks = ImageChunks(specs, h, cfg.dataset.camera, p.state_key)
+        cameras = cameras_for(p.get("cameras"), cfg.dataset.camera, dataset_features(specs))
+        chunks = ImageChunks(specs, h, cameras, p.state_key)
         return chunks, chunks.dims()
     columns = {
         d.name: load_columns(d.repo_id, Path(d.root), p.state_key, list(p.env_state_keys))
@@ -54,8 +55,8 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     p = cfg.policy
     params = OmegaConf.to_container(p.params)
     chunks, dims = _chunks(cfg)
-    if p.inputs == "image":
-        params = {"camera": cfg.dataset.camera, **params}
+    if p.inputs == "image":  # pi05 takes camera= (one), act cameras= (a list)
+        params = {**camera_args(p.name, chunks.cameras), **params}
     import torch
 
     torch.manual_seed(cfg.seed)  # the same initial weights per seed, whichever method and process

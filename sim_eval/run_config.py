@@ -9,7 +9,7 @@ from typing import Any
 
 from ars.common.config import ConfigError, check_choice
 
-EVAL_KINDS = ("maniskill", "libero")
+EVAL_KINDS = ("maniskill", "libero", "real_robot")
 
 
 def validate(cfg: Any) -> None:
@@ -22,6 +22,10 @@ def validate(cfg: Any) -> None:
         from ars.common.ray_cluster import validate_ray
 
         validate_ray(cfg.ray, "eval")
+    if e.kind == "real_robot":
+        from sim_eval.real_robot_session import validate as validate_real_robot
+
+        validate_real_robot(cfg)
     if e.kind == "libero":
         for key in ("rollouts", "workers", "block", "image_size", "every"):
             if e.libero[key] < 1:

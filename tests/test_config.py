@@ -53,7 +53,8 @@ def test_every_vlm_config_composes_with_ars(name, monkeypatch):
 
 @pytest.mark.parametrize("name", _names("experiment"))
 def test_every_experiment_composes(name):
-    cfg = _compose([f"experiment={name}"])
+    needs = {"real_data": ["dataset.demos=/lab/demos", "dataset.rollouts=/lab/rollouts", "vlm=sim_oracle"]}
+    cfg = _compose([f"experiment={name}", *needs.get(name, [])])
     validate(cfg)
     assert cfg.curation.rule in ("zero", "stage")
 
@@ -121,7 +122,7 @@ def test_lerobot_dataset_config_needs_a_root():
         (["stages=[curate,plot]"], r"stages='plot' is not valid; choose one of: curate, train, evaluate"),
         (["stages=[train]"], "stages without curate need curate.from_run"),
         (["stages=[evaluate]"], "stages without train need eval.from_run"),
-        (["policy.name=pi7"], r"policy.name='pi7' is not valid; choose one of: act_small"),
+        (["policy.name=pi7"], r"policy.name='pi7' is not valid; choose one of: act, act_small"),
         (["train.steps=0"], "train.steps must be >= 1"),
         (["train.ratio.demo=-1"], "train.ratio.demo must be >= 0"),
         (["eval.checkpoints=best"], "eval.checkpoints='best'"),

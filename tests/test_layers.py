@@ -31,6 +31,8 @@ RANKS = {
 }
 # real_robot stands beside the others and may use only the utilities.
 REAL_ROBOT_MAY_IMPORT = ("ars.common", "real_robot")
+# ... and only the real-robot evaluator (eval.kind=real_robot writes the trial session) imports it.
+REAL_ROBOT_IMPORTED_BY = ("sim_eval.real_robot_session",)
 
 
 def _modules() -> dict[str, Path]:
@@ -79,7 +81,8 @@ def test_no_module_imports_a_layer_above_its_own():
                 if not dep.startswith(REAL_ROBOT_MAY_IMPORT):
                     wrong.append(f"{name} -> {dep} (real_robot may import only ars.common)")
             elif theirs == "real_robot":
-                wrong.append(f"{name} -> {dep} (nothing imports real_robot)")
+                if name not in REAL_ROBOT_IMPORTED_BY:
+                    wrong.append(f"{name} -> {dep} (only {REAL_ROBOT_IMPORTED_BY} import real_robot)")
             elif theirs != mine and RANKS[theirs] >= RANKS[mine]:
                 wrong.append(f"{name} [{mine}] -> {dep} [{theirs}]")
     assert not wrong, "imports against the layers:\n" + "\n".join(wrong)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import hashlib
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -28,44 +29,89 @@ class ReferencesError(ValueError):
     """A malformed references file; the message names the file and entry."""
 
 
-def load_references(path: str | Path) -> list[dict]:
+KINDS = ("text", "image", "clip")
+LABELS = (None, "positive", "negative")
+FIELDS = ("kind", "text", "label", "progress", "path")
+
+
+def _yaml_problem(e: Exception) -> str:
+    """``line L, column C: problem`` of a YAML syntax error (its first line when it has no position)."""
+    mark = getattr(e, "problem_mark", None)
+    problem = getattr(e, "problem", None) or str(e).splitlines()[0]
+    return f"line {mark.line + 1}, column {mark.column + 1}: {problem}" if mark else problem
+
+
+def _read(p: Path) -> Any:
+    """The YAML document of ``p``; raises ReferencesError naming the file (unreadable text, bad syntax)."""
     import yaml
 
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        raise ReferencesError(f"references file {p} cannot be read ({e}); give a UTF-8 YAML file") from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        raise ReferencesError(
+            f"references file {p} is not valid YAML ({_yaml_problem(e)}); fix the syntax"
+        ) from None
+
+
+def _check_fields(where: str, r: Any) -> None:
+    """Kind, label, progress and text of one entry; raises ReferencesError naming the entry and value."""
+    if not isinstance(r, dict):
+        raise ReferencesError(f"{where}: expected a mapping with kind: text|image|clip, got {r!r}")
+    unknown = sorted(str(k) for k in r if k not in FIELDS)
+    if unknown:
+        raise ReferencesError(f"{where}: unknown key(s) {unknown}; an entry takes: {', '.join(FIELDS)}")
+    if r.get("kind") not in KINDS:
+        raise ReferencesError(f"{where}: kind must be text, image or clip, got {r.get('kind')!r}")
+    if r.get("label") not in LABELS:
+        raise ReferencesError(f"{where}: label must be positive, negative or null, got {r.get('label')!r}")
+    prog = r.get("progress")
+    if prog is not None and (
+        isinstance(prog, bool) or not (isinstance(prog, int | float) and 0 <= prog <= 1)
+    ):
+        raise ReferencesError(f"{where}: progress must be a number in [0, 1], got {prog!r}")
+    for key in ("text", "path"):
+        if r.get(key) is not None and not isinstance(r[key], str):
+            raise ReferencesError(f"{where}: {key} must be a string, got {r[key]!r}")
+
+
+def _entry(p: Path, i: int, r: Any) -> dict:
+    """One checked reference; media paths resolve relative to the file ``p``."""
+    where = f"{p} entry {i}"
+    _check_fields(where, r)
+    ref = {"kind": r["kind"], "label": r.get("label"), "progress": r.get("progress"), "text": r.get("text")}
+    if r["kind"] == "text":
+        if not str(r.get("text") or "").strip():
+            raise ReferencesError(f"{where}: a text reference needs text")
+        return ref
+    media = (p.parent / str(r.get("path", ""))).resolve()
+    if not r.get("path") or not media.is_file():
+        raise ReferencesError(f"{where}: media file {media} not found (paths are relative to the file)")
+    ref["path"] = str(media)
+    ref["sha256"] = hashlib.sha256(media.read_bytes()).hexdigest()[:16]  # provenance: content, not name
+    return ref
+
+
+def load_references(path: str | Path) -> list[dict]:
+    """The checked entries of a references file; ReferencesError names the file, the entry and the fix."""
     p = Path(path).expanduser()
     if not p.is_file():
         raise ReferencesError(f"references file {p} not found; set curation.scorer.params.references=PATH")
-    doc = yaml.safe_load(p.read_text()) or {}
+    doc = _read(p) or {}
     entries = doc.get("references") if isinstance(doc, dict) else None
     if not isinstance(entries, list) or not entries:
-        raise ReferencesError(f"{p}: expected a non-empty list under 'references:'")
-    out = []
-    for i, r in enumerate(entries):
-        where = f"{p} entry {i}"
-        if not isinstance(r, dict) or r.get("kind") not in ("text", "image", "clip"):
-            raise ReferencesError(f"{where}: kind must be text, image or clip")
-        if r.get("label") not in (None, "positive", "negative"):
-            raise ReferencesError(
-                f"{where}: label must be positive, negative or null, got {r.get('label')!r}"
-            )
-        prog = r.get("progress")
-        if prog is not None and not (isinstance(prog, int | float) and 0 <= prog <= 1):
-            raise ReferencesError(f"{where}: progress must be a number in [0, 1], got {prog!r}")
-        ref = {"kind": r["kind"], "label": r.get("label"), "progress": prog, "text": r.get("text")}
-        if r["kind"] == "text":
-            if not str(r.get("text") or "").strip():
-                raise ReferencesError(f"{where}: a text reference needs text")
-        else:
-            media = (p.parent / str(r.get("path", ""))).resolve()
-            if not r.get("path") or not media.is_file():
-                raise ReferencesError(
-                    f"{where}: media file {media} not found (paths are relative to the file)"
-                )
-            ref["path"] = str(media)
-            ref["sha256"] = hashlib.sha256(media.read_bytes()).hexdigest()[
-                :16
-            ]  # provenance: content, not name
-        out.append(ref)
-    return out
+        got = (
+            f"{type(doc).__name__} at the top"
+            if not isinstance(doc, dict)
+            else (f"references: {entries!r}" if "references" in doc else "no references: key")
+        )
+        raise ReferencesError(
+            f"{p}: expected a non-empty list under 'references:' (layout: ars/agent/references.py), got {got}"
+        )
+    return [_entry(p, i, r) for i, r in enumerate(entries)]
 
 
 def reference_media(ref: dict) -> list[np.ndarray]:

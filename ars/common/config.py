@@ -55,6 +55,7 @@ class BuildCfg:
     n_rollouts: int = 40
     seed: int = 0
     image_size: int = 128
+    render_workers: int = 2  # processes that render the camera on demand for a visual scorer (benchmark data)
 
 
 @dataclass
@@ -65,6 +66,12 @@ class DatasetCfg:
     outcome: OutcomeCfg = field(default_factory=OutcomeCfg)
     build: BuildCfg = field(default_factory=BuildCfg)
     max_episodes: int | None = None  # score only the first N episodes of each dataset
+    # ARS's in-context references for this data's task (curation=ars_ref reads it): a references file
+    # (ars/agent/references.py) or from_demos (images drawn from the demo set, ars/scoring/demo_references.py)
+    references: str | None = None
+    # Shorthand for a lab's own data (fills `datasets`; giving both forms is an error): LeRobot v3 roots
+    demos: str | None = None  # teleoperated demonstrations (source demo)
+    rollouts: str | None = None  # policy rollouts (source rollout)
 
 
 @dataclass
@@ -98,6 +105,8 @@ class CurationCfg:
     executor: str = "local"  # local (this process) | ray (actors over a Ray cluster: see the `ray` group)
     lease_ttl_s: float = 600.0  # a worker's episode lease expires this long after its last heartbeat
     plot_episodes: int = 6
+    # after curating, also write the RA-BC progress files of stock lerobot-train (curate/lerobot_weights/)
+    export_rabc: bool = False
     # A review store (python -m ars.review): its decisions overlay the cached scores, nothing is rescored
     review: str | None = None
 
@@ -127,6 +136,8 @@ class PolicyCfg:
     params: dict[str, Any] = field(default_factory=dict)
     state_key: str = "observation.state"
     env_state_keys: list[str] = field(default_factory=list)  # concatenated into observation.environment_state
+    # inputs=image: the cameras the policy reads; null: dataset.camera; "all": every camera of the dataset
+    cameras: Any = None
 
 
 @dataclass
@@ -163,9 +174,28 @@ class LiberoEvalCfg:
 
 
 @dataclass
+class RealRobotEvalCfg:
+    """``eval.kind=real_robot``: no simulator; the run writes the trial session for its last checkpoint."""
+
+    db: str = (
+        "${oc.env:ARS_REAL_ROBOT_DB,${paths.data_dir}/real_robot/trials.db}"  # SQLite file or postgresql URL
+    )
+    session: str | None = None  # configuration name of the session; null: <curation.name>_seed<seed>
+    trials: int = 200  # planned complete-task trials (sec:realrobot)
+    task: str = "screw_fastening"  # selects the telemetry limits (configs/real_robot/limits.yaml)
+    # a baseline to alternate with in a blind interleaved plan: its run directory, its checkpoint folder, or
+    # the configuration name of a session already in the store; null: no plan
+    baseline: str | None = None
+    plan: str | None = None  # plan name; null: <session>_vs_<baseline session>
+    plan_seed: int = 0
+    blind: bool = True
+
+
+@dataclass
 class EvalCfg:
-    kind: str = "maniskill"  # maniskill (the embedded demo scene) | libero
+    kind: str = "maniskill"  # maniskill (the embedded demo scene) | libero | real_robot (writes the session)
     libero: LiberoEvalCfg = field(default_factory=LiberoEvalCfg)
+    real_robot: RealRobotEvalCfg = field(default_factory=RealRobotEvalCfg)
     n_episodes: int = 10
     seed: int = 1000  # evaluation seeds are disjoint from the data-generation seeds
     max_steps: int = 120  # control steps per episode (10 Hz)

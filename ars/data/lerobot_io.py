@@ -315,8 +315,9 @@ def _probe_video(path: Path, key: EpisodeKey) -> None:
 def frameless_message(dataset: str) -> str:
     return (
         f"dataset {dataset} was recorded without rendering (it has no video), and this scorer needs frames. "
-        "Render them (for the curation benchmark: `python -m sim_eval.maniskill.benchmark_data out=DIR "
-        "render=true`, a replay of the cached episodes) or use a state scorer such as curation=privileged"
+        "For the embedded data, run it through `python train.py` (its data step renders the episodes the "
+        "scorer will score, once, cached); for your own data record a camera; or use a scorer that reads "
+        "no video (curation=privileged on simulator data, curation=external, curation=vanilla)"
     )
 
 
@@ -339,10 +340,11 @@ class EpisodeCatalog:
     def keys(self) -> list[EpisodeKey]:
         return [p.key(i) for p in self.parts for i in range(len(p))]
 
-    def require_frames(self) -> None:
-        """A TrajectoryError naming the first dataset recorded without video (for visual scorers)."""
+    def require_frames(self, datasets: set[str] | None = None) -> None:
+        """A TrajectoryError naming the first dataset (of ``datasets``, default all) recorded without video
+        (for visual scorers)."""
         for p in self.parts:
-            if p.frameless:
+            if p.frameless and (datasets is None or p.spec.name in datasets):
                 raise TrajectoryError(frameless_message(p.spec.name))
 
     def part(self, key: EpisodeKey) -> LeRobotEpisodes:

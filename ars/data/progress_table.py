@@ -19,6 +19,20 @@ REQUIRED = ("episode_index", "frame_index", "progress")
 SCALE_KEY = "points_scale"
 
 
+def points_scale(path: Path, raw: str) -> int:
+    """The ``points_scale`` metadata value as a positive integer; raises CurveError naming the file."""
+    try:
+        scale = int(raw)
+    except ValueError:
+        scale = 0
+    if scale < 1:
+        raise CurveError(
+            f"{path}: metadata {SCALE_KEY}={raw!r} is not a positive integer (the points of full progress, "
+            "e.g. 1000); rewrite the table with its scale, or give it as scale=N (python -m ars.curation)"
+        )
+    return scale
+
+
 def read(path: Path) -> tuple[pd.DataFrame, int | None]:
     """Read a progress table and its points scale (None when absent). Errors name the file and column."""
     import pyarrow.parquet as pq
@@ -38,7 +52,7 @@ def read(path: Path) -> tuple[pd.DataFrame, int | None]:
     scale = None
     if "points" in df.columns:
         if SCALE_KEY in meta:
-            scale = int(meta[SCALE_KEY])
+            scale = points_scale(path, meta[SCALE_KEY])
         else:
             raise CurveError(
                 f"{path}: has a 'points' column but no '{SCALE_KEY}' in its metadata; pass scale= or "

@@ -8,22 +8,54 @@ File layout (YAML): a mapping from the exact instruction to one hint or a list o
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
+
+LAYOUT = "a mapping from the exact instruction to a hint or a list of hints (ars/scorers/task_hints.py)"
+
+
+class HintsError(ValueError):
+    """A missing or malformed hints file; the message names the file, the entry and the fix."""
+
+
+def _yaml_problem(e: Exception) -> str:
+    """``line L, column C: problem`` of a YAML syntax error (its first line when it has no position)."""
+    mark = getattr(e, "problem_mark", None)
+    problem = getattr(e, "problem", None) or str(e).splitlines()[0]
+    return f"line {mark.line + 1}, column {mark.column + 1}: {problem}" if mark else problem
+
+
+def _read(p: Path) -> Any:
+    """The YAML document of ``p``; raises HintsError naming the file for unreadable text or bad syntax."""
+    import yaml
+
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        raise HintsError(f"hints file {p} cannot be read ({e}); give a UTF-8 YAML file") from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        raise HintsError(f"hints file {p} is not valid YAML ({_yaml_problem(e)}); fix the syntax") from None
+
+
+def _hint_lines(p: Path, instruction: Any, hint: Any) -> str:
+    """One ``- hint`` line per hint of ``instruction``; raises HintsError naming the entry."""
+    hints = hint if isinstance(hint, list) else [hint]
+    if not hints or not all(isinstance(h, str) and h.strip() for h in hints):
+        raise HintsError(
+            f"{p}: hints for {instruction!r} must be a non-empty string or a list of them, got {hint!r}"
+        )
+    return "\n".join(f"- {h.strip()}" for h in hints)
 
 
 def load_hints(path: str | Path) -> dict[str, str]:
     """{instruction: hint text (lines joined)}; errors name the file and the bad entry."""
-    import yaml
-
     p = Path(path).expanduser()
     if not p.is_file():
-        raise ValueError(f"hints file {p} not found; set curation.scorer.params.hints=PATH or null")
-    doc = yaml.safe_load(p.read_text()) or {}
+        raise HintsError(f"hints file {p} not found; set curation.scorer.params.hints=PATH or null")
+    doc = _read(p)
+    if doc is None:  # an empty file: no hints
+        return {}
     if not isinstance(doc, dict):
-        raise ValueError(f"{p}: expected a mapping from instruction to hint(s)")
-    out = {}
-    for instruction, hint in doc.items():
-        hints = hint if isinstance(hint, list) else [hint]
-        if not all(isinstance(h, str) and h.strip() for h in hints):
-            raise ValueError(f"{p}: hints for {instruction!r} must be non-empty strings")
-        out[str(instruction)] = "\n".join(f"- {h.strip()}" for h in hints)
-    return out
+        raise HintsError(f"{p}: expected {LAYOUT}, got {type(doc).__name__}")
+    return {str(instruction): _hint_lines(p, instruction, hint) for instruction, hint in doc.items()}

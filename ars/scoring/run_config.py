@@ -25,9 +25,18 @@ EXECUTORS = ("local", "ray")
 _NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
 
 
-def scorer_params(cfg: Any) -> dict[str, Any]:
-    """``curation.scorer.params`` as a plain dict; VLM scorers also get the top-level ``vlm`` group."""
+def frames_needed(cfg: Any) -> bool:
+    """Whether the chosen scorer reads the camera (the VLM scorers do; state and file scorers do not)."""
+    return cfg.curation.scorer.name in VLM_SCORERS
+
+
+def scorer_params(cfg: Any, references: Path | None = None) -> dict[str, Any]:
+    """``curation.scorer.params`` as a plain dict; VLM scorers also get the top-level ``vlm`` group.
+    ``references=from_demos`` becomes ``references`` (the file ``ars.scoring.demo_references`` wrote for
+    this run's data; None before the data is open, when only the other params are checked)."""
     params = OmegaConf.to_container(cfg.curation.scorer.params, resolve=True)
+    if params.get("references") == "from_demos":
+        params["references"] = None if references is None else str(references)
     if cfg.curation.scorer.name in VLM_SCORERS:
         params["vlm"] = OmegaConf.to_container(cfg.vlm, resolve=True) if cfg.get("vlm") else None
     return params
@@ -141,10 +150,17 @@ def check_endpoints(scorer: Any) -> None:
     endpoints = getattr(scorer, "endpoints", None)
     if endpoints is None:
         return
+    key = repr(endpoints.configs)
+    if key in _CHECKED:  # train.py checks before its data step; the curate stage need not ask again
+        return
     checks = asyncio.run(quick_checks(endpoints.configs))
     problems = [f"{c.detail}" + (f" -> {c.fix}" if c.fix else "") for c in checks if c.status == "FAIL"]
     if problems:
         raise EndpointCheckFailed(problems)
+    _CHECKED.add(key)
+
+
+_CHECKED: set[str] = set()  # endpoint settings that passed the quick check in this process
 
 
 def validate(cfg: Any) -> None:
@@ -154,9 +170,13 @@ def validate(cfg: Any) -> None:
     from ars.scorers import SCORERS, ScorerParamsError, make_scorer
 
     validate_run(cfg)
+    expand_shorthand(cfg)
     d = cfg.dataset
     if not d.datasets:
-        raise ConfigError("dataset.datasets is empty; list at least one {name, repo_id, root, source}")
+        raise ConfigError(
+            "no dataset given: set dataset.demos=ROOT and/or dataset.rollouts=ROOT (LeRobot v3 folders), or "
+            "list dataset.datasets entries {name, repo_id, root, source}"
+        )
     names = []
     for i, e in enumerate(d.datasets):
         if not _NAME.match(e.name):
@@ -165,8 +185,14 @@ def validate(cfg: Any) -> None:
         names.append(e.name)
     if len(set(names)) != len(names):
         raise ConfigError(f"dataset.datasets names must be unique, got {names}")
-    check_choice("dataset.outcome.kind", d.outcome.kind, OUTCOME_KINDS)
+    check_choice("dataset.outcome.kind", d.outcome.kind, ("auto", *OUTCOME_KINDS))
+    resolve_outcome(cfg)
+    resolve_camera(cfg)
+    _refuse_outcome_use_without_labels(cfg)
+    drop_unused_scorer(cfg)
     check_choice("dataset.build.kind", d.build.kind, BUILD_KINDS)
+    if d.build.render_workers < 1:
+        raise ConfigError(f"dataset.build.render_workers must be >= 1, got {d.build.render_workers}")
     if d.max_episodes is not None and d.max_episodes < 1:
         raise ConfigError(f"dataset.max_episodes must be >= 1 or null, got {d.max_episodes}")
     c = cfg.curation
@@ -194,3 +220,98 @@ def validate(cfg: Any) -> None:
         raise ConfigError(f"curation.lease_ttl_s must be > 0, got {c.lease_ttl_s}")
     if c.plot_episodes < 0:
         raise ConfigError(f"curation.plot_episodes must be >= 0, got {c.plot_episodes}")
+
+
+SHORTHAND = {"demos": "demo", "rollouts": "rollout"}
+
+
+def expand_shorthand(cfg: Any) -> None:
+    """``dataset.demos=ROOT`` / ``dataset.rollouts=ROOT`` fill ``dataset.datasets`` (names ``demos``,
+    ``rollouts``; repo ids ``local/<name>``). A ``datasets`` entry whose root is still unset (``???``) is a
+    placeholder and is replaced; any other entry beside the shorthand is an error (give one form)."""
+    d = cfg.dataset
+    given = {k: d.get(k) for k in SHORTHAND if d.get(k)}
+    if not given:
+        return
+    real = [i for i, e in enumerate(d.datasets) if not OmegaConf.is_missing(e, "root")]
+    if real:
+        raise ConfigError(
+            f"give either dataset.{'/'.join(given)}=ROOT or dataset.datasets (entries {real} are set), not "
+            "both: the shorthand fills dataset.datasets"
+        )
+    from ars.common.config import DatasetEntry
+
+    d.datasets = [
+        DatasetEntry(name=key, repo_id=f"local/{key}", root=str(Path(root).expanduser()), source=src)
+        for key, src in SHORTHAND.items()
+        if (root := given.get(key))
+    ]
+
+
+def _info_features(root: str) -> dict | None:
+    info = Path(root) / "meta" / "info.json"
+    try:
+        return json.loads(info.read_text()).get("features") if info.is_file() else None
+    except ValueError:
+        return None
+
+
+def resolve_outcome(cfg: Any) -> None:
+    """``dataset.outcome.kind=auto``: ``feature`` when every rollout dataset records ``outcome.feature``
+    (LeRobot's ``next.success``) or the project builds the data, else ``none`` (unconditioned scoring)."""
+    o = cfg.dataset.outcome
+    if o.kind != "auto":
+        return
+    if cfg.dataset.build.kind != "none":
+        o.kind = "feature"
+        return
+    feats = [_info_features(e.root) for e in cfg.dataset.datasets if e.source != "demo"]
+    o.kind = "feature" if feats and all(f is not None and o.feature in f for f in feats) else "none"
+
+
+def _refuse_outcome_use_without_labels(cfg: Any) -> None:
+    c = cfg.curation
+    if cfg.dataset.outcome.kind != "none":
+        return
+    fix = (
+        "give labels with dataset.outcome.kind=feature (a per-frame feature such as next.success) or "
+        "dataset.outcome.kind=table dataset.outcome.table=outcomes.csv (episode_index, outcome)"
+    )
+    if (c.scorer.params or {}).get("use_outcome"):
+        raise ConfigError(
+            f"curation={c.name} conditions on outcomes (use_outcome=true) but the data has no outcome "
+            f"labels (dataset.outcome.kind=none): {fix}, or use curation=ars_ref / ars (unconditioned)"
+        )
+    if c.rule == "success_only":
+        raise ConfigError(
+            f"curation.rule=success_only keeps successful rollouts, but the data has no labels: {fix}"
+        )
+
+
+def drop_unused_scorer(cfg: Any) -> None:
+    """Rules that need no progress (``none``, ``success_only``) keep the privileged scorer only for the
+    report's curves; on data without simulator state no scorer starts (``curation.scorer.name=none``)."""
+    c = cfg.curation
+    if (
+        c.rule not in ("none", "success_only")
+        or c.scorer.name != "privileged"
+        or cfg.dataset.build.kind != "none"
+    ):
+        return
+    feats = [_info_features(e.root) for e in cfg.dataset.datasets]
+    if all(f is not None and not any(k.startswith("privileged.") for k in f) for f in feats):
+        c.scorer.name = "none"
+
+
+def resolve_camera(cfg: Any) -> None:
+    """``dataset.camera=auto``: the first camera (video feature, in the metadata's order) of the first
+    dataset that has one; left as is when none has (a scorer that reads video is then refused by name)."""
+    d = cfg.dataset
+    if d.camera != "auto":
+        return
+    for e in d.datasets:
+        feats = _info_features(e.root) or {}
+        cams = [k for k, v in feats.items() if v.get("dtype") == "video"]
+        if cams:
+            d.camera = cams[0]
+            return

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from omegaconf import OmegaConf
 
 from ars.common import atomic
 from ars.curation.rules import select
@@ -23,6 +24,7 @@ from ars.data.curve import Curve, densify
 from ars.reports import plots
 from ars.reports.usage_summary import usage_markdown, usage_table
 from ars.scorers import make_scorer
+from ars.scoring import demo_references
 from ars.scoring.run_config import VLM_SCORERS, open_catalog, rule_config, score_configured, scorer_params
 from ars.scoring.score_cache import ScoreCache
 
@@ -39,13 +41,13 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     c = cfg.curation
     rule = rule_config(cfg)
     catalog = open_catalog(cfg)
-    if c.scorer.name in VLM_SCORERS:
-        catalog.require_frames()
     keys = catalog.keys()
     if cfg.dataset.max_episodes:
         keys = [k for k in keys if k.local_index < cfg.dataset.max_episodes]
     trajs = {k: catalog.open(k) for k in keys}  # validates every episode up front, names the bad one
     to_score = [k for k in keys if c.score_demos or trajs[k].source == "rollout"]
+    if c.scorer.name in VLM_SCORERS:  # only the datasets it scores need video (demos may have none)
+        catalog.require_frames({k.dataset for k in to_score})
 
     review = _open_review(cfg) if c.review else None
     if review is not None:  # excluded episodes are left out before scoring: no model time on them
@@ -58,7 +60,10 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     scoring_s = 0.0
     provenance: dict[str, Any] = {"scorer": "none"}
     if c.scorer.name != "none":
-        scorer = make_scorer(c.scorer.name, **scorer_params(cfg))
+        refs = None
+        if demo_references.wanted(OmegaConf.to_container(c.scorer.params)):
+            refs = demo_references.write(catalog, keys, Path(cfg.paths.cache_dir), cfg.dataset.camera)
+        scorer = make_scorer(c.scorer.name, **scorer_params(cfg, refs))
         provenance = scorer.provenance()
         cache = ScoreCache.of(Path(cfg.paths.cache_dir), scorer)
         t_score = time.perf_counter()

@@ -6,7 +6,7 @@ scorer:
   params:
     workflow: full       # full | single_context | no_verification | no_inspection_no_verification
     use_outcome: false
-    references: ${ars_root:}/configs/references/maniskill_demo.yaml
+    references: ${dataset.references}   # the data's references: a file, or from_demos (the demo set's frames)
     candidate_scorer: null
     hints: null          # a task-hints file (see ars/scorers/task_hints.py)
     max_attempts: 2      # runs per trajectory before it is marked failed

@@ -4,6 +4,7 @@
 #   dataset.camera=observation.images.front dataset.outcome.kind=table dataset.outcome.table=/data/labels.csv
 name: lerobot
 camera: observation.images.main   # the camera the scorers see (the paper uses the main camera only)
+references: from_demos   # curation=ars_ref: images from the demo set; or a references file (ars/agent/references.py)
 datasets:
   - name: rollouts
     repo_id: local/rollouts

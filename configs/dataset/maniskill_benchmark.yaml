@@ -4,6 +4,7 @@
 #   python -m sim_eval.maniskill.benchmark_data out=data/benchmark rollouts=300 experts=300
 name: maniskill_benchmark
 camera: observation.images.main   # present only after `benchmark_data ... render=true`
+references: ${ars_root:}/configs/references/maniskill_demo.yaml   # text references for curation=ars_ref
 datasets:
   - name: benchmark_rollouts
     repo_id: ars_learn/benchmark_rollouts

@@ -3,6 +3,7 @@
 # before the curate stage (sim_eval/dataset_build.py), once.
 name: maniskill_demo
 camera: observation.images.main
+references: ${ars_root:}/configs/references/maniskill_demo.yaml   # text references for curation=ars_ref
 datasets:
   - name: maniskill_demos
     repo_id: ars_learn/maniskill_demos

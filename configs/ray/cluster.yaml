@@ -1,5 +1,5 @@
 # Join a running Ray cluster (`ray start --head` on one machine, `ray start --address=HEAD:6379` on the
-# others, or a Slurm allocation): see README, "Scoring on a Ray cluster". ray.address=ray://HEAD:10001
+# others, or a Slurm allocation): see docs/scaling.md, "Scoring on a Ray cluster". ray.address=ray://HEAD:10001
 # for Ray Client from outside the cluster.
 defaults:
   - local

@@ -1,15 +1,19 @@
 """``python -m real_robot session start|resume|plan ...``: the operator's interactive evaluation.
 
     session start config=ars_ref checkpoint=ckpt/200000 step=200000 seed=0 trials=200
+    session start config=bc_demo checkpoint=ckpt/bc/200000 step=200000 run=false   # create, no prompt
     session resume config=ars_ref                  # after a crash: continues at the next unlogged trial
     session plan name=day1 configs=demo_bc,ars_ref seed=7 blind=true   # interleaved, randomised, blind
 
 ``start`` with the same values as an existing session resumes it. ``plan`` interleaves sessions that
-exist already (create each with ``session start ... run=false``).
+exist already (create each with ``session start ... run=false``); a plan naming a configuration without a
+session prints the ``session start`` command that creates it. Each command ends by printing the next one
+to type (the whole sequence: docs/real_robot.md).
 """
 
 from __future__ import annotations
 
+import shlex
 import sys
 from pathlib import Path
 
@@ -25,6 +29,7 @@ from real_robot.commands.common import (
     open_store,
 )
 from real_robot.console import Console
+from real_robot.engine import display, is_url
 from real_robot.records import RecordError, SessionSpec
 from real_robot.session_loop import LoopSettings, OperatorLoop
 from real_robot.store import TrialStore
@@ -75,6 +80,76 @@ USAGE = {
 }
 
 
+def _db(a: dict) -> str:
+    """``db=...`` as this command got it, for the commands it suggests ('' when it came from the
+    environment or the default, which the next command finds the same way); a password shows as ***."""
+    return f"db={shlex.quote(display(a['db']))} " if a["db"] else ""
+
+
+def _cmd(a: dict, sub: str, rest: str) -> str:
+    return f"python -m real_robot {sub} {_db(a)}{rest}"
+
+
+def _store_exists(db: str) -> bool:
+    target = db_target(db)
+    return is_url(target) or Path(target).expanduser().exists()
+
+
+def _missing_sessions(a: dict, configs: list[str], store: TrialStore | None) -> str:
+    """The error of a plan over configurations without a session, with the command creating each."""
+    known = sorted(s.spec.config for s in store.sessions()) if store else []
+    missing = [c for c in configs if c not in known]
+    specs = [store.session(c).spec for c in configs if c in known] if store else []
+    trials = specs[0].planned_trials if specs else 200
+    task = "" if not specs or specs[0].task == "screw_fastening" else f" task={specs[0].task}"
+    where = store.where if store else display(db_target(a["db"]))
+    names = ", ".join(repr(c) for c in missing)
+    lines = [
+        f"configs: no session for {names} in {where} (known: {', '.join(known) or 'none yet'}); a plan "
+        "interleaves sessions that exist. Create "
+        + ("it" if len(missing) == 1 else "each")
+        + " (fill in the checkpoint it evaluates), then run this plan command again:"
+    ]
+    lines += [
+        "  "
+        + _cmd(
+            a, "session start", f"config={c} checkpoint=PATH step=N seed=S trials={trials}{task} run=false"
+        )
+        for c in missing
+    ]
+    return "\n".join(lines)
+
+
+def _next_after_start(a: dict, store: TrialStore, config: str) -> None:
+    others = [s.spec.config for s in store.sessions() if s.spec.config != config]
+    print("next, the prompt for this session alone:")
+    print("  " + _cmd(a, "session resume", f"config={config}"))
+    if others:
+        configs = ",".join([*others, config])
+        print("or all sessions interleaved in one blind plan (name= and seed= are yours to choose):")
+        print("  " + _cmd(a, "session plan", f"name=day1 configs={configs} seed=7 blind=true run=true"))
+    else:
+        print(
+            "or, to compare: create the baseline's session the same way (another config=, its checkpoint), "
+            "then interleave both with"
+        )
+        print(
+            "  " + _cmd(a, "session plan", f"name=day1 configs=BASELINE,{config} seed=7 blind=true run=true")
+        )
+
+
+def _next_after_loop(a: dict, queue: SessionQueue | PlanQueue) -> None:
+    done, total = queue.progress()
+    if done < total:
+        if a["db"]:  # the loop's own hint leaves db= out
+            sub, _, rest = queue.resume_hint().removeprefix("python -m real_robot ").partition(" resume ")
+            print("for this store: " + _cmd(a, f"{sub} resume", rest))
+    else:
+        print(
+            "next: " + _cmd(a, "summary", "").rstrip() + "   # success rates, Wilson intervals, Fisher tests"
+        )
+
+
 def _settings(a: dict, tasks: set[str]) -> LoopSettings:
     """Check the loop's arguments (telemetry, limits) before anything is written to the store."""
     if a["telemetry"] != "none" and len(tasks) > 1:
@@ -100,12 +175,15 @@ def _settings(a: dict, tasks: set[str]) -> LoopSettings:
     )
 
 
-def _loop(store: TrialStore, queue: SessionQueue | PlanQueue, settings: LoopSettings) -> int:
+def _loop(a: dict, store: TrialStore, queue: SessionQueue | PlanQueue, settings: LoopSettings) -> int:
     try:
-        return OperatorLoop(store, queue, Console(), settings).run()
+        rc = OperatorLoop(store, queue, Console(), settings).run()
     finally:
         if settings.feed is not None:
             settings.feed.close()
+    if rc == 0:
+        _next_after_loop(a, queue)
+    return rc
 
 
 def start(argv: list[str]) -> int:
@@ -129,8 +207,9 @@ def start(argv: list[str]) -> int:
     else:
         print(f"session {spec.config} exists with these values: resuming")
     if settings is None:
+        _next_after_start(a, store, spec.config)
         return 0
-    return _loop(store, SessionQueue(store, spec.config), settings)
+    return _loop(a, store, SessionQueue(store, spec.config), settings)
 
 
 def resume(argv: list[str]) -> int:
@@ -148,13 +227,17 @@ def resume(argv: list[str]) -> int:
             return fail(f"plan: no plan {a['plan']!r} (known: {known}); create one with {USAGE['plan']}")
         queue = PlanQueue(store, plan)
         tasks = {s.spec.task for s in queue.sessions.values()}
-    return _loop(store, queue, _settings(a, tasks))
+    return _loop(a, store, queue, _settings(a, tasks))
 
 
 def plan(argv: list[str]) -> int:
     a = parse_or_exit(argv, PLAN, USAGE["plan"])
     configs = [c.strip() for c in a["configs"].split(",") if c.strip()]
+    if not _store_exists(a["db"]):
+        return fail(_missing_sessions(a, configs, None))
     store = open_store(a["db"])
+    if any(store.session(c) is None for c in configs):
+        return fail(_missing_sessions(a, configs, store))
     tasks = {store.require_session(c).spec.task for c in configs}
     settings = _settings(a, tasks) if a["run"] else None
     p, created = store.create_plan(a["name"], configs, a["seed"], a["blind"])
@@ -164,8 +247,9 @@ def plan(argv: list[str]) -> int:
         + (", blind" if p.blind else "")
     )
     if settings is None:
+        print("next, the operator's prompt: " + _cmd(a, "session resume", f"plan={p.name}"))
         return 0
-    return _loop(store, PlanQueue(store, p), settings)
+    return _loop(a, store, PlanQueue(store, p), settings)
 
 
 COMMANDS = {"start": start, "resume": resume, "plan": plan}

@@ -9,11 +9,10 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-import yaml
-
 from real_robot.telemetry.file_source import FileFeed, TelemetryFormatError
 from real_robot.telemetry.sample import TelemetryFeed, TelemetrySample, TelemetrySource
 from real_robot.telemetry.screw_monitor import LimitsError, ScrewLimits, ScrewMonitor
+from real_robot.telemetry.yaml_file import read_yaml, type_name
 
 __all__ = [
     "FEEDS",
@@ -30,19 +29,16 @@ __all__ = [
 
 
 def _lerobot(arg: str) -> TelemetryFeed:
-    from real_robot.telemetry.lerobot_source import LeRobotFeed
+    from real_robot.telemetry.lerobot_source import LeRobotFeed, check_settings
 
-    path = Path(arg)
-    if not path.is_file():
-        raise TelemetryFormatError(f"telemetry=lerobot:{arg}: no such settings file")
-    settings = yaml.safe_load(path.read_text()) or {}
-    robot = settings.pop("robot", None)
-    if not isinstance(robot, dict):
-        raise TelemetryFormatError(f"telemetry=lerobot:{arg}: needs a robot: mapping with a type:")
+    given = f"telemetry=lerobot:{arg}"
+    settings = read_yaml(Path(arg), TelemetryFormatError, given)
+    check_settings(settings, given)  # before the robot is built and connected
+    options = {k: v for k, v in settings.items() if k != "robot"}
     try:
-        return LeRobotFeed(robot_config=robot, **settings)
-    except TypeError as e:
-        raise TelemetryFormatError(f"telemetry=lerobot:{arg}: {e}") from None
+        return LeRobotFeed(robot_config=settings["robot"], **options)
+    except (TypeError, ValueError) as e:
+        raise TelemetryFormatError(f"{given}: {e}") from None
 
 
 FEEDS: dict[str, Callable[[str], TelemetryFeed]] = {
@@ -64,15 +60,28 @@ def open_feed(spec: str) -> TelemetryFeed | None:
     return FEEDS[kind](arg)
 
 
+LIMITS_LAYOUT = "{tasks: {<task>: {max_rotation_s: S, max_torque_nm: NM, ...}}}"
+
+
 def load_limits(path: Path, task: str) -> ScrewLimits:
-    """The limits of ``task`` from a YAML file ``{tasks: {<task>: {max_rotation_s: ..., ...}}}``."""
-    try:
-        data = yaml.safe_load(Path(path).read_text()) or {}
-    except FileNotFoundError:
-        raise LimitsError(f"limits={path}: no such file") from None
-    tasks = data.get("tasks", {})
+    """The limits of ``task`` from a YAML file ``{tasks: {<task>: {max_rotation_s: ..., ...}}}``; raises
+    LimitsError naming the file, the task and the value (see ``configs/real_robot/limits.yaml``)."""
+    given = f"limits={path}"
+    data = read_yaml(Path(path), LimitsError, given)
+    if data is not None and not isinstance(data, dict):
+        raise LimitsError(f"{given}: expected {LIMITS_LAYOUT}, got {type_name(data)}")
+    tasks = (data or {}).get("tasks") or {}
+    if not isinstance(tasks, dict):
+        raise LimitsError(
+            f"{given}: tasks: must map each task name to its limits, {LIMITS_LAYOUT}; got {type_name(tasks)}"
+        )
     if task not in tasks:
         raise LimitsError(
-            f"limits={path} has no limits for task {task!r}; it has: {', '.join(tasks) or 'none'}"
+            f"{given} has no limits for task {task!r}; it has: {', '.join(map(str, tasks)) or 'none'}"
         )
-    return ScrewLimits.from_mapping(tasks[task])
+    if not isinstance(tasks[task], dict):
+        raise LimitsError(f"{given}: tasks.{task} must be a mapping of limits, got {tasks[task]!r}")
+    try:
+        return ScrewLimits.from_mapping(tasks[task])
+    except LimitsError as e:
+        raise LimitsError(f"{given}, task {task}: {e}") from None

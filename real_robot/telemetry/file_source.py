@@ -18,7 +18,7 @@ from real_robot.telemetry.sample import TelemetrySample
 
 
 class TelemetryFormatError(ValueError):
-    pass
+    """A bad telemetry source or sample; the message names the argument, file or line and the fix."""
 
 
 def parse_line(line: str, where: str) -> TelemetrySample | None:

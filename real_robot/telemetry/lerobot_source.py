@@ -12,11 +12,12 @@ import importlib
 import pkgutil
 import threading
 import time
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from typing import Any
 
 from real_robot.telemetry.file_source import TelemetryFormatError
 from real_robot.telemetry.sample import TelemetrySample
+from real_robot.telemetry.yaml_file import type_name
 
 
 def make_robot(robot_config: Mapping[str, Any]) -> Any:
@@ -35,9 +36,62 @@ def make_robot(robot_config: Mapping[str, Any]) -> Any:
         raise TelemetryFormatError(
             f"robot.type={robot_config.get('type')!r} is unknown; known: {', '.join(known)}"
         )
-    robot = make_robot_from_config(draccus.decode(RobotConfig, dict(robot_config)))
+    try:
+        config = draccus.decode(RobotConfig, dict(robot_config))
+    except draccus.utils.ParsingError as e:
+        raise TelemetryFormatError(
+            f"robot: {' '.join(str(e).split())} (robot: takes the fields of lerobot-record --robot.*)"
+        ) from None
+    robot = make_robot_from_config(config)
     robot.connect()
     return robot
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool)
+
+
+def _is_key(v: Any) -> bool:
+    return isinstance(v, str) and bool(v.strip())
+
+
+# key of the settings file -> (what it must be, required, check)
+SETTINGS: dict[str, tuple[str, bool, Callable[[Any], bool]]] = {
+    "robot": (
+        "a LeRobot robot config, a mapping with a type: such as so101_follower",
+        True,
+        lambda v: isinstance(v, dict) and _is_key(v.get("type")),
+    ),
+    "torque_key": ("an observation key, a non-empty string", True, _is_key),
+    "rotating_key": ("an observation key, a non-empty string", True, _is_key),
+    "screw_key": (
+        "an observation key, a non-empty string, or null",
+        False,
+        lambda v: v is None or _is_key(v),
+    ),
+    "rotating_above": ("a number >= 0", False, lambda v: _is_number(v) and v >= 0),
+    "hz": ("a positive number", False, lambda v: _is_number(v) and v > 0),
+    "images": ("true or false", False, lambda v: isinstance(v, bool)),
+}
+
+
+def check_settings(settings: Any, given: str) -> None:
+    """Check a feed settings mapping (``configs/real_robot/telemetry_lerobot.yaml``) before any robot is
+    built; raises TelemetryFormatError naming ``given`` (the argument), the key, the value and the fix."""
+    if not isinstance(settings, dict):
+        raise TelemetryFormatError(
+            f"{given}: expected a mapping of settings ({', '.join(SETTINGS)}), got {type_name(settings)}; "
+            "see configs/real_robot/telemetry_lerobot.yaml"
+        )
+    unknown = sorted(str(k) for k in settings if k not in SETTINGS)
+    if unknown:
+        raise TelemetryFormatError(f"{given}: unknown key(s) {unknown}; known: {', '.join(SETTINGS)}")
+    for key, (what, required, ok) in SETTINGS.items():
+        if key not in settings:
+            if required:
+                raise TelemetryFormatError(f"{given}: missing key {key} ({what})")
+        elif not ok(settings[key]):
+            raise TelemetryFormatError(f"{given}: {key}={settings[key]!r} must be {what}")
 
 
 def _number(obs: Mapping[str, Any], key: str) -> float:

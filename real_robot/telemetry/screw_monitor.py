@@ -17,7 +17,7 @@ from real_robot.telemetry.sample import TelemetrySample
 
 
 class LimitsError(ValueError):
-    pass
+    """Bad telemetry limits; the message names the file or key, the value and what is accepted."""
 
 
 @dataclass(frozen=True)
@@ -33,8 +33,9 @@ class ScrewLimits:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int | float) or not v > 0:
                 raise LimitsError(f"limits.{name}={v!r} must be a positive number")
-        if self.max_trial_s is not None and not (
-            isinstance(self.max_trial_s, int | float) and self.max_trial_s > 0
+        trial = self.max_trial_s
+        if trial is not None and (
+            isinstance(trial, bool) or not (isinstance(trial, int | float) and trial > 0)
         ):
             raise LimitsError(f"limits.max_trial_s={self.max_trial_s!r} must be a positive number or null")
         if isinstance(self.n_screws, bool) or not isinstance(self.n_screws, int) or self.n_screws < 1:
@@ -43,9 +44,9 @@ class ScrewLimits:
     @classmethod
     def from_mapping(cls, d: Mapping[str, Any]) -> ScrewLimits:
         known = set(cls.__dataclass_fields__)
-        unknown = set(d) - known
+        unknown = sorted(str(k) for k in d if k not in known)
         if unknown:
-            raise LimitsError(f"unknown limit(s) {sorted(unknown)}; known: {', '.join(sorted(known))}")
+            raise LimitsError(f"unknown limit(s) {unknown}; known: {', '.join(sorted(known))}")
         missing = {"max_rotation_s", "max_torque_nm"} - set(d)
         if missing:
             raise LimitsError(f"missing limit(s) {sorted(missing)}")

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ars.common.cli_args import Arg, parse_or_exit
+from ars.common.cli_args import Arg, check_once, parse_or_exit
 from sim_eval.run_files import checkpoint_steps, finished_checkpoints, retained_ratio
 
 
@@ -98,11 +98,21 @@ def aggregate_finished(runs: Path, results: Path, every: int, aggregated: set[Pa
 
 def ray_config(overrides: list[str]) -> Any:
     """The ``ray`` group composed with ``overrides`` (``ray=cluster``, ``ray.address=auto``, ...),
-    checked for evaluation; raises ConfigError naming the key."""
-    from ars.common.config import compose
+    checked for evaluation; raises ConfigError naming the key (an unknown ``ray=`` option lists the known
+    ones)."""
+    from hydra.errors import HydraException, MissingConfigException
+
+    from ars.common.config import ConfigError, compose
     from ars.common.ray_cluster import validate_ray
 
-    cfg = compose(overrides).ray
+    try:
+        cfg = compose(overrides).ray
+    except MissingConfigException as e:
+        given = next((o for o in overrides if o.startswith("ray=")), " ".join(overrides))
+        known = ", ".join(sorted(e.options or [])) or "none"
+        raise ConfigError(f"{given}: no such ray option; known options: {known}") from None
+    except HydraException as e:
+        raise ConfigError(f"{' '.join(overrides)}: {e}") from None
     validate_ray(cfg, "eval")
     return cfg
 
@@ -144,6 +154,7 @@ def main(argv: list[str]) -> int:
         print(f"error: runs={runs} is not a folder", file=sys.stderr)
         return 2
     try:
+        check_once(ray_overrides)
         if ray_overrides and a["executor"] != "ray":
             raise ValueError(f"{' '.join(ray_overrides)}: ray settings need executor=ray")
         if a["block"] < 1:

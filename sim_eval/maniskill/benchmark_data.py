@@ -129,7 +129,7 @@ def _cache(out: Path, rendered: bool) -> Path:
     return Path(out) / (".episodes_rendered" if rendered else ".episodes")
 
 
-def _cache_path(out: Path, kind: str, i: int, rendered: bool = False) -> Path:
+def cache_path(out: Path, kind: str, i: int, rendered: bool = False) -> Path:
     return _cache(out, rendered) / f"{kind}_{i}.npz"
 
 
@@ -143,38 +143,67 @@ def _prepare_cache(out: Path, key: dict, rendered: bool) -> None:
     atomic.write_json(path, key)
 
 
-def _simulate(out: Path, a: BenchmarkArgs, rendered: bool) -> dict:
-    """Simulate (or, ``rendered``, replay with the camera) every episode not cached yet."""
+def counts(a: BenchmarkArgs) -> dict[str, int]:
+    """Episodes per kind (``rollout``, ``expert``)."""
+    return {"rollout": a.rollouts, "expert": a.experts}
+
+
+def missing(out: Path, a: BenchmarkArgs, rendered: bool, kinds: tuple[str, ...] = tuple(KINDS)) -> list:
+    """(kind, index) of the episodes of ``kinds`` with no cache file yet (unrendered or ``rendered``)."""
+    return [
+        (kind, i)
+        for kind in kinds
+        for i in range(counts(a)[kind])
+        if not cache_path(out, kind, i, rendered).exists()
+    ]
+
+
+def run_episodes(out: Path, a: BenchmarkArgs, rendered: bool, todo: list, progress: bool = False) -> None:
+    """Simulate (or, ``rendered``, replay with the camera, checked against the unrendered cache) the
+    episodes ``todo`` in one scene, one cache file each (atomic: a worker killed mid-way loses one)."""
     from sim_eval.maniskill.episode_record import load_record, save_record
     from sim_eval.maniskill.rollout import simulate_plan
-
-    todo = [
-        (kind, i)
-        for kind, n in (("rollout", a.rollouts), ("expert", a.experts))
-        for i in range(n)
-        if not _cache_path(out, kind, i, rendered).exists()
-    ]
-    spent = {"seconds": 0.0, "episodes": len(todo)}
-    if not todo:
-        return spent
     from sim_eval.maniskill.scene import make_env
 
-    t0 = time.perf_counter()
     env = make_env(a.image_size)
     desc = "rendering episodes" if rendered else "simulating episodes"
-    bar = progress_bar(todo, desc=desc, unit="ep", disable=not a.progress)
+    bar = progress_bar(todo, desc=desc, unit="ep", disable=not progress)
     try:
         for kind, i in bar:
             s = episode_seed(a.seed, kind, i)
             make_plan, label = plan_for(kind, s)
             record, _ = simulate_plan(env, _SOURCE[kind], s, make_plan, label, render=rendered)
             if rendered:
-                _check_replay(record, load_record(_cache_path(out, kind, i)), kind, i)
-            save_record(record, _cache_path(out, kind, i, rendered))
+                _check_replay(record, load_record(cache_path(out, kind, i)), kind, i)
+            save_record(record, cache_path(out, kind, i, rendered))
     finally:
         env.close()
+
+
+def _simulate(out: Path, a: BenchmarkArgs, rendered: bool, kinds: tuple[str, ...] = tuple(KINDS)) -> dict:
+    """Simulate (or, ``rendered``, replay with the camera) every episode of ``kinds`` not cached yet."""
+    todo = missing(out, a, rendered, kinds)
+    spent = {"seconds": 0.0, "episodes": len(todo)}
+    if not todo:
+        return spent
+    t0 = time.perf_counter()
+    run_episodes(out, a, rendered, todo, progress=a.progress)
     spent["seconds"] = round(time.perf_counter() - t0, 2)
     return spent
+
+
+def prepare_rendered_cache(out: Path, a: BenchmarkArgs) -> None:
+    """The rendered episode cache for ``a.image_size`` (dropped when the seed, mix or image size changed)."""
+    key = {"generator_version": GENERATOR_VERSION, "seed": a.seed, "mix": params(a)["mix"]}
+    _prepare_cache(out, {**key, "image_size": a.image_size}, rendered=True)
+
+
+def replay_rendered(out: Path, a: BenchmarkArgs, kinds: tuple[str, ...] = tuple(KINDS)) -> dict:
+    """Replay the cached episodes of ``kinds`` with the camera on at ``a.image_size`` (resumable: one file
+    per episode under ``.episodes_rendered``); returns ``{"seconds", "episodes"}`` of this call. The
+    unrendered cache must hold every episode."""
+    prepare_rendered_cache(out, a)
+    return _simulate(out, a, rendered=True, kinds=kinds)
 
 
 def _check_replay(rendered, cached, kind: str, i: int) -> None:
@@ -235,8 +264,7 @@ def build(a: BenchmarkArgs) -> dict:
     sim = _simulate(out, a, rendered=False)
     render = {"seconds": 0.0, "episodes": 0}
     if a.render:
-        _prepare_cache(out, {**key, "image_size": a.image_size}, rendered=True)
-        render = _simulate(out, a, rendered=True)
+        render = replay_rendered(out, a)
     t0 = time.perf_counter()
     import pandas as pd
 
@@ -247,7 +275,7 @@ def build(a: BenchmarkArgs) -> dict:
     def records(kind: str, n: int):
         """The cached records in order; the rollouts' table rows are taken on the way (one read each)."""
         for i in range(n):
-            record = load_record(_cache_path(out, kind, i, a.render))
+            record = load_record(cache_path(out, kind, i, a.render))
             if kind == "rollout":
                 rows.append(episode_row(i, record))
             yield record

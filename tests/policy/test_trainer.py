@@ -54,5 +54,5 @@ def test_checkpoint_loads_with_lerobot_and_acts(chunks, tmp_path):
 
 
 def test_unknown_policy_lists_known_names():
-    with pytest.raises(PolicyConfigError, match="known policies: act_small"):
+    with pytest.raises(PolicyConfigError, match="known policies: act, act_small"):
         build_policy("pi0_large", H, {}, {}, {})

@@ -157,3 +157,55 @@ def test_export_csv_and_parquet_with_history(cell, tmp_path, capsys):
     ]
     assert main(["export", f"db={cell}", "out=t.xlsx"]) == 2
     assert "end the name in .csv or .parquet" in capsys.readouterr().err
+
+
+def test_session_plan_names_each_missing_session_and_the_command_that_creates_it(sqlite_db):
+    """A plan over configurations without sessions writes nothing and prints the start command for each."""
+    plan = ["session", "plan", f"db={sqlite_db}", "name=day1", "configs=bc_demo,ars_ref", "seed=7"]
+    none = run_cli(*plan)
+    assert none.returncode == 2 and not sqlite_db.exists()
+    assert "no session for 'bc_demo', 'ars_ref'" in none.stderr and "known: none yet" in none.stderr
+    start = f"python -m real_robot session start db={sqlite_db} config="
+    assert f"{start}bc_demo checkpoint=PATH step=N seed=S trials=200 run=false" in none.stderr
+    assert f"{start}ars_ref checkpoint=PATH step=N seed=S trials=200 run=false" in none.stderr
+
+    made = run_cli(
+        "session", "start", f"db={sqlite_db}", "config=ars_ref", "checkpoint=ck", "trials=50", "run=false"
+    )
+    assert made.returncode == 0, made.stderr
+    assert "created session ars_ref (50 trials)" in made.stdout
+    assert f"python -m real_robot session resume db={sqlite_db} config=ars_ref" in made.stdout
+    assert "configs=BASELINE,ars_ref" in made.stdout  # the only session: says to create the baseline's
+
+    one = run_cli(*plan)
+    assert one.returncode == 2 and "Traceback" not in one.stderr
+    assert "no session for 'bc_demo' in" in one.stderr and "(known: ars_ref)" in one.stderr
+    assert f"{start}bc_demo checkpoint=PATH step=N seed=S trials=50 run=false" in one.stderr  # as ars_ref
+    assert "config=ars_ref checkpoint=PATH" not in one.stderr
+    with TrialStore.open(sqlite_db) as st:
+        assert st.plans() == []
+
+    base = run_cli(
+        "session", "start", f"db={sqlite_db}", "config=bc_demo", "checkpoint=b", "trials=50", "run=false"
+    )
+    assert base.returncode == 0, base.stderr
+    assert (
+        f"session plan db={sqlite_db} name=day1 configs=ars_ref,bc_demo seed=7 blind=true run=true"
+        in base.stdout
+    )
+    planned = run_cli(*plan, "run=false")
+    assert planned.returncode == 0, planned.stderr
+    assert "created plan day1: 2 configurations interleaved" in planned.stdout
+    assert f"next, the operator's prompt: python -m real_robot session resume db={sqlite_db} plan=day1" in (
+        planned.stdout
+    )
+
+
+def test_suggested_commands_hide_the_password_and_leave_out_a_db_from_the_environment():
+    from real_robot.commands.session import _db
+
+    assert _db({"db": "postgresql+psycopg://rr:s3cret@host:5432/trials"}) == (
+        "db='postgresql+psycopg://rr:***@host:5432/trials' "  # quoted: * is a shell pattern
+    )
+    assert _db({"db": ""}) == ""
+    assert _db({"db": "my cell.db"}) == "db='my cell.db' "

@@ -102,21 +102,50 @@ def test_a_finished_grid_only_reaggregates(grid):
     assert proc.returncode == 0 and "0 of 2 jobs to run" in proc.stdout, proc.stderr[-2000:]
 
 
-def test_visual_scorer_on_unrendered_data_is_a_named_error(grid, tmp_path):
+def test_a_visual_scorer_renders_what_it_scores_in_the_data_step(grid, tmp_path):
+    """ARS (the sim_oracle test double) on the unrendered data: the data step renders the episodes it will
+    score, once (the rollouts, the first dataset.max_episodes of them; not the demos), and the run reads
+    them from the rendered copy; a rerun renders nothing."""
     root, _, _ = grid
-    proc = _run(
-        [
-            "train.py",
-            "experiment=maniskill_curation",
-            "curation=ars",
-            "vlm=sim_oracle",
-            "stages=[curate]",
-            f"paths.data_dir={root / 'data'}",
-            f"hydra.run.dir={tmp_path / 'run'}",
-        ]
-    )
-    assert proc.returncode == 2
-    assert "recorded without rendering" in proc.stderr and "render=true" in proc.stderr
+    data = root / "data" / "benchmark"
+    args = [
+        "train.py",
+        "experiment=maniskill_curation",
+        "curation=ars",
+        "vlm=sim_oracle",
+        "stages=[curate]",
+        "dataset.max_episodes=2",
+        "dataset.build.image_size=32",
+        "progress_bars=false",
+        f"paths.data_dir={root / 'data'}",
+        f"paths.cache_dir={tmp_path / 'cache'}",
+    ]
+    proc = _run([*args, f"hydra.run.dir={tmp_path / 'run'}"])
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    assert "rendering the camera for 2 rollout episodes at 32 px" in proc.stdout + proc.stderr
+    rendered = data / "rendered" / "32px"
+    manifest = json.loads((rendered / "rollouts.json").read_text())
+    source = json.loads((data / "manifest.json").read_text())
+    assert manifest["key"]["source_fingerprint"] == source["fingerprint"]
+    assert (manifest["key"]["episodes"], manifest["episodes_rendered"]) == (2, 2)
+    assert not (rendered / "experts").exists()  # demos are not scored: not rendered
+    info = json.loads((rendered / "rollouts" / "meta" / "info.json").read_text())
+    assert info["total_episodes"] == 2
+    assert info["features"]["observation.images.main"]["dtype"] == "video"
+    assert info["features"]["observation.images.main"]["shape"] == [32, 32, 3]
+    import pandas as pd
+
+    scored = pd.read_parquet(tmp_path / "run" / "curate" / "progress.parquet")
+    assert sorted(set(scored["dataset_episode_index"])) == [0, 1] and set(scored["dataset"]) == {
+        "benchmark_rollouts"
+    }
+    report = json.loads((tmp_path / "run" / "report.json").read_text())
+    roots = {d["name"]: d["root"] for d in report["config"]["dataset"]["datasets"]}
+    assert roots["benchmark_rollouts"] == str(rendered / "rollouts")
+    assert roots["benchmark_experts"] == str(data / "experts")
+    again = _run([*args, f"hydra.run.dir={tmp_path / 'run2'}"])
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert "rendering the camera" not in again.stdout + again.stderr
 
 
 def test_bad_input_is_named(grid, tmp_path):

@@ -110,7 +110,9 @@ def test_watch_on_ray_survives_a_killed_actor_picks_up_new_checkpoints_and_names
         wait_for("an actor held after its first rollout", lambda: holds.reached(ROLLOUT), proc, log)
     finally:
         proc.send_signal(signal.SIGINT)
-        code = proc.wait(timeout=120)
+        code = proc.wait(
+            timeout=600
+        )  # a bound for a hung sweep only: Ray's shutdown is slow on a busy machine
     assert code == 130, log.read_text()[-4000:]
     assert "interrupted: finished rollouts" in log.read_text()
     interrupted = _files(first)

@@ -1,5 +1,5 @@
-"""The README's scripting example runs as written (on tiny generated benchmark data), through the public
-names of ``ars`` only."""
+"""The scripting example of docs/python_api.md runs as written (on tiny generated benchmark data), through
+the public names of ``ars`` only."""
 
 import re
 import subprocess
@@ -12,7 +12,7 @@ from ars.common.config import REPO_ROOT
 
 @pytest.mark.sim
 @pytest.mark.slow
-def test_readme_scripting_example_runs(tmp_path):
+def test_the_scripting_example_runs(tmp_path):
     out = tmp_path / "mix"
     gen = subprocess.run(
         [sys.executable, "-m", "sim_eval.maniskill.benchmark_data", f"out={out}", "rollouts=3", "experts=1",
@@ -20,9 +20,8 @@ def test_readme_scripting_example_runs(tmp_path):
         capture_output=True, text=True, cwd=REPO_ROOT, timeout=600,
     )  # fmt: skip
     assert gen.returncode == 0, gen.stderr[-2000:]
-    readme = (REPO_ROOT / "README.md").read_text()
-    block = readme.split("## Scripting from Python", 1)[1]
-    code = re.search(r"```python\n(.*?)```", block, re.S).group(1)
+    page = (REPO_ROOT / "docs" / "python_api.md").read_text()
+    code = re.search(r"```python\n(.*?)```", page, re.S).group(1)
     assert 'Path("data/maniskill_mix/rollouts")' in code
     code = code.replace('Path("data/maniskill_mix/rollouts")', f"Path({str(out / 'rollouts')!r})")
     r = subprocess.run(

@@ -160,3 +160,36 @@ def test_cli_missing_file_is_a_clear_error(tmp_path, capsys):
 def test_malformed_tables_are_named_errors(df, match):
     with pytest.raises(CurveError, match=match):
         progress_table.to_curves(df)
+
+
+POINTS = {"episode_index": [0, 0], "frame_index": [0, 1], "progress": [0.0, 1.0], "points": [0, 1000]}
+
+
+@pytest.mark.parametrize("raw", ["abc", "0", "-5", "1.5", ""])
+def test_a_bad_points_scale_names_the_file_the_value_and_what_is_accepted(tmp_path, raw):
+    path = tmp_path / "progress.parquet"
+    atomic.write_parquet(path, pd.DataFrame(POINTS), {"points_scale": raw})
+    with pytest.raises(CurveError) as err:
+        progress_table.read(path)
+    assert str(err.value) == (
+        f"{path}: metadata points_scale={raw!r} is not a positive integer (the points of full progress, "
+        "e.g. 1000); rewrite the table with its scale, or give it as scale=N (python -m ars.curation)"
+    )
+
+
+def test_a_bad_points_scale_is_one_error_line_of_the_cli_and_scale_overrides_it(tmp_path, capsys):
+    path = tmp_path / "progress.parquet"
+    atomic.write_parquet(path, pd.DataFrame(POINTS), {"points_scale": "-5"})
+    args = [f"progress={path}", "horizon=1", "rule=none", f"out={tmp_path / 'sel.parquet'}"]
+    assert main(args) == 2
+    assert capsys.readouterr().err == (
+        f"error: {path}: metadata points_scale='-5' is not a positive integer (the points of full progress, "
+        "e.g. 1000); rewrite the table with its scale, or give it as scale=N (python -m ars.curation)\n"
+    )
+    assert main([*args, "scale=1000"]) == 0
+
+
+def test_a_valid_points_scale_reads_as_before(tmp_path):
+    path = tmp_path / "progress.parquet"
+    atomic.write_parquet(path, pd.DataFrame(POINTS), {"points_scale": " 1000"})
+    assert progress_table.read(path)[1] == 1000

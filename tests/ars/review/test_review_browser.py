@@ -3,7 +3,8 @@ chromedriver (nothing is downloaded), against the real server (uvicorn) over a c
 sim_oracle TEST DOUBLE). Without Chromium the test skips, except under ``CI=true``, where it fails
 (the ``browser`` marker; ``tests/parts.py`` decides).
 
-Set ``ARS_SCREENSHOTS=<folder>`` to keep the screenshots of both pages (the README's come from here).
+Set ``ARS_SCREENSHOTS=<folder>`` to keep the screenshots of both pages (of the fixture's solid-colour
+frames); docs/curation.md's come from ``scripts/docs_screenshots.py`` on a run of the embedded data.
 """
 
 from __future__ import annotations
