@@ -93,6 +93,38 @@ def build_policy(name: str, horizon: int, dims: dict[str, int], stats: dict, par
         raise PolicyConfigError(f"policy.params for {name!r}: {e}") from None
 
 
+def _build_act(
+    name: str, inputs: dict, action_dim: int, horizon: int, n_action_steps: int | None, stats: dict, **config
+):
+    """An ACT policy and its processors for ``inputs`` ({key: PolicyFeature}); ``config``: ACTConfig fields.
+
+    An ACTConfig that LeRobot refuses (a bad backbone, an odd head count) is a PolicyConfigError."""
+    from lerobot.configs.types import FeatureType, PolicyFeature
+    from lerobot.policies.act.configuration_act import ACTConfig
+    from lerobot.policies.act.modeling_act import ACTPolicy
+    from lerobot.policies.act.processor_act import make_act_pre_post_processors
+
+    try:
+        cfg = ACTConfig(
+            input_features=inputs,
+            output_features={"action": PolicyFeature(FeatureType.ACTION, (int(action_dim),))},
+            chunk_size=horizon,
+            n_action_steps=_action_steps(horizon, n_action_steps),
+            **config,
+        )
+    except (ValueError, NotImplementedError) as e:
+        raise PolicyConfigError(f"policy.params for {name!r}: {e}") from None
+    policy = ACTPolicy(cfg)
+    pre, post = make_act_pre_post_processors(cfg, dataset_stats=_torch_stats(stats))
+    return Built(policy, pre, post)
+
+
+def _feature(kind: str, shape) -> Any:
+    from lerobot.configs.types import FeatureType, PolicyFeature
+
+    return PolicyFeature(getattr(FeatureType, kind), tuple(int(x) for x in shape))
+
+
 @register("act_small")
 def act_small(
     horizon: int,
@@ -113,22 +145,18 @@ def act_small(
     temporal_ensemble_coeff: float | None = None,
     device: str = "cpu",
 ) -> Built:
-    from lerobot.configs.types import FeatureType, PolicyFeature
-    from lerobot.policies.act.configuration_act import ACTConfig
-    from lerobot.policies.act.modeling_act import ACTPolicy
-    from lerobot.policies.act.processor_act import make_act_pre_post_processors
-
-    n_action_steps = _action_steps(horizon, n_action_steps)
-    cfg = ACTConfig(
-        input_features={
-            "observation.state": PolicyFeature(FeatureType.STATE, (dims["observation.state"],)),
-            "observation.environment_state": PolicyFeature(
-                FeatureType.ENV, (dims["observation.environment_state"],)
-            ),
-        },
-        output_features={"action": PolicyFeature(FeatureType.ACTION, (dims["action"],))},
-        chunk_size=horizon,
-        n_action_steps=n_action_steps,
+    """The state-only ACT of the embedded scene (``observation.state``, ``observation.environment_state``)."""
+    inputs = {
+        "observation.state": _feature("STATE", (dims["observation.state"],)),
+        "observation.environment_state": _feature("ENV", (dims["observation.environment_state"],)),
+    }
+    return _build_act(
+        "act_small",
+        inputs,
+        dims["action"],
+        horizon,
+        n_action_steps,
+        stats,
         dim_model=dim_model,
         n_heads=n_heads,
         dim_feedforward=dim_feedforward,
@@ -145,10 +173,6 @@ def act_small(
         pretrained_backbone_weights=None,
         device=device,
     )
-    policy = ACTPolicy(cfg)
-    torch_stats = _torch_stats(stats)
-    pre, post = make_act_pre_post_processors(cfg, dataset_stats=torch_stats)
-    return Built(policy, pre, post)
 
 
 @register("act")
@@ -177,12 +201,9 @@ def act(
     temporal_ensemble_coeff: float | None = None,
     device: str | None = None,
 ) -> Built:
-    """``dims``: each camera's (C, H, W), ``observation.state`` and ``action`` widths (ImageChunks.dims)."""
+    """The camera + state ACT. ``dims``: each camera's (C, H, W), ``observation.state`` and ``action``
+    widths (ImageChunks.dims); every camera in ``dims`` unless ``cameras`` names some."""
     import torch
-    from lerobot.configs.types import FeatureType, PolicyFeature
-    from lerobot.policies.act.configuration_act import ACTConfig
-    from lerobot.policies.act.modeling_act import ACTPolicy
-    from lerobot.policies.act.processor_act import make_act_pre_post_processors
 
     state, action = "observation.state", "action"
     cams = list(cameras) if cameras else [k for k in dims if k not in (state, action)]
@@ -191,39 +212,35 @@ def act(
     missing = [c for c in cams if c not in dims or len(tuple(dims[c])) != 3]
     if missing:
         raise PolicyConfigError(f"policy=act: no (C, H, W) for camera(s) {missing}; have {sorted(dims)}")
-    inputs = {c: PolicyFeature(FeatureType.VISUAL, tuple(int(x) for x in dims[c])) for c in cams}
+    inputs = {c: _feature("VISUAL", dims[c]) for c in cams}
     if state in dims:
-        inputs[state] = PolicyFeature(FeatureType.STATE, tuple(dims[state]))
-    try:
-        cfg = ACTConfig(
-            input_features=inputs,
-            output_features={action: PolicyFeature(FeatureType.ACTION, tuple(dims[action]))},
-            chunk_size=horizon,
-            n_action_steps=_action_steps(horizon, n_action_steps),
-            dim_model=dim_model,
-            n_heads=n_heads,
-            dim_feedforward=dim_feedforward,
-            n_encoder_layers=n_encoder_layers,
-            n_decoder_layers=n_decoder_layers,
-            latent_dim=latent_dim,
-            n_vae_encoder_layers=n_vae_encoder_layers,
-            use_vae=use_vae,
-            dropout=dropout,
-            kl_weight=kl_weight,
-            vision_backbone=vision_backbone,
-            pretrained_backbone_weights=pretrained_backbone_weights,
-            replace_final_stride_with_dilation=replace_final_stride_with_dilation,
-            temporal_ensemble_coeff=temporal_ensemble_coeff,
-            optimizer_lr=lr,
-            optimizer_lr_backbone=lr if lr_backbone is None else lr_backbone,
-            optimizer_weight_decay=weight_decay,
-            device=device or ("cuda" if torch.cuda.is_available() else "cpu"),
-        )
-    except (ValueError, NotImplementedError) as e:
-        raise PolicyConfigError(f"policy.params for 'act': {e}") from None
-    policy = ACTPolicy(cfg)
-    pre, post = make_act_pre_post_processors(cfg, dataset_stats=_torch_stats(stats))
-    return Built(policy, pre, post)
+        inputs[state] = _feature("STATE", tuple(dims[state]))
+    return _build_act(
+        "act",
+        inputs,
+        tuple(dims[action])[0],
+        horizon,
+        n_action_steps,
+        stats,
+        dim_model=dim_model,
+        n_heads=n_heads,
+        dim_feedforward=dim_feedforward,
+        n_encoder_layers=n_encoder_layers,
+        n_decoder_layers=n_decoder_layers,
+        latent_dim=latent_dim,
+        n_vae_encoder_layers=n_vae_encoder_layers,
+        use_vae=use_vae,
+        dropout=dropout,
+        kl_weight=kl_weight,
+        vision_backbone=vision_backbone,
+        pretrained_backbone_weights=pretrained_backbone_weights,
+        replace_final_stride_with_dilation=replace_final_stride_with_dilation,
+        temporal_ensemble_coeff=temporal_ensemble_coeff,
+        optimizer_lr=lr,
+        optimizer_lr_backbone=lr if lr_backbone is None else lr_backbone,
+        optimizer_weight_decay=weight_decay,
+        device=device or ("cuda" if torch.cuda.is_available() else "cpu"),
+    )
 
 
 @register("mlp_chunk")

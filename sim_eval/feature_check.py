@@ -9,11 +9,11 @@ it, and what the dataset has; nothing has been built or decoded yet when it runs
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
 from ars.common.config import ConfigError
+from ars.data.dataset_info import info_features
 from policy.image_chunks import resolve_cameras, video_keys
 
 Features = dict[str, dict]  # feature name -> {"dtype": ..., "shape": [...]}
@@ -38,21 +38,13 @@ def _generated(cfg: Any, entry: Any) -> Features | None:
 
 
 def _rendered(root: Path) -> bool:
-    info = root / "meta" / "info.json"
-    if not info.is_file():
-        return False
-    return any(v.get("dtype") == "video" for v in json.loads(info.read_text())["features"].values())
+    feats = info_features(root)
+    return feats is not None and any(v.get("dtype") == "video" for v in feats.values())
 
 
 def dataset_features(root: Path) -> Features | None:
     """The features of the LeRobot dataset at ``root`` from its ``meta/info.json`` (None: not there)."""
-    info = Path(root) / "meta" / "info.json"
-    if not info.is_file():
-        return None
-    try:
-        return dict(json.loads(info.read_text())["features"])
-    except (ValueError, KeyError) as e:
-        raise ConfigError(f"{info}: not a LeRobot dataset's info.json ({e})") from None
+    return info_features(root)
 
 
 def available(cfg: Any) -> dict[str, Features]:

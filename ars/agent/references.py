@@ -22,6 +22,8 @@ from typing import Any
 
 import numpy as np
 
+from ars.common.yaml_file import read_yaml
+
 CLIP_FRAMES = 8
 
 
@@ -32,29 +34,6 @@ class ReferencesError(ValueError):
 KINDS = ("text", "image", "clip")
 LABELS = (None, "positive", "negative")
 FIELDS = ("kind", "text", "label", "progress", "path")
-
-
-def _yaml_problem(e: Exception) -> str:
-    """``line L, column C: problem`` of a YAML syntax error (its first line when it has no position)."""
-    mark = getattr(e, "problem_mark", None)
-    problem = getattr(e, "problem", None) or str(e).splitlines()[0]
-    return f"line {mark.line + 1}, column {mark.column + 1}: {problem}" if mark else problem
-
-
-def _read(p: Path) -> Any:
-    """The YAML document of ``p``; raises ReferencesError naming the file (unreadable text, bad syntax)."""
-    import yaml
-
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise ReferencesError(f"references file {p} cannot be read ({e}); give a UTF-8 YAML file") from None
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        raise ReferencesError(
-            f"references file {p} is not valid YAML ({_yaml_problem(e)}); fix the syntax"
-        ) from None
 
 
 def _check_fields(where: str, r: Any) -> None:
@@ -100,7 +79,7 @@ def load_references(path: str | Path) -> list[dict]:
     p = Path(path).expanduser()
     if not p.is_file():
         raise ReferencesError(f"references file {p} not found; set curation.scorer.params.references=PATH")
-    doc = _read(p) or {}
+    doc = read_yaml(p, ReferencesError, f"references file {p}") or {}
     entries = doc.get("references") if isinstance(doc, dict) else None
     if not isinstance(entries, list) or not entries:
         got = (

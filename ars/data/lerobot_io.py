@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ars.data.dataset_info import read_info
 from ars.data.trajectory import EpisodeKey, Trajectory, TrajectoryError
 from ars.data.video_pool import VideoPool
 
@@ -84,13 +85,13 @@ class LeRobotEpisodes:
 
         self.spec, self.camera, self.outcome, self.offset = spec, camera, outcome, offset
         root = Path(spec.root)
-        if not (root / "meta" / "info.json").is_file():
+        info = read_info(root)
+        if info is None:
             raise TrajectoryError(
                 f"dataset {spec.name}: no LeRobot dataset at {root} (meta/info.json missing). Build the "
                 "embedded data with `make demo`, or point dataset.datasets[].root at a "
                 "LeRobotDataset v3 folder"
             )
-        info = json.loads((root / "meta" / "info.json").read_text())
         version = str(info.get("codebase_version", ""))
         if not version.startswith("v3"):
             raise TrajectoryError(

@@ -10,32 +10,13 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from ars.common.yaml_file import read_yaml
+
 LAYOUT = "a mapping from the exact instruction to a hint or a list of hints (ars/scorers/task_hints.py)"
 
 
 class HintsError(ValueError):
     """A missing or malformed hints file; the message names the file, the entry and the fix."""
-
-
-def _yaml_problem(e: Exception) -> str:
-    """``line L, column C: problem`` of a YAML syntax error (its first line when it has no position)."""
-    mark = getattr(e, "problem_mark", None)
-    problem = getattr(e, "problem", None) or str(e).splitlines()[0]
-    return f"line {mark.line + 1}, column {mark.column + 1}: {problem}" if mark else problem
-
-
-def _read(p: Path) -> Any:
-    """The YAML document of ``p``; raises HintsError naming the file for unreadable text or bad syntax."""
-    import yaml
-
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise HintsError(f"hints file {p} cannot be read ({e}); give a UTF-8 YAML file") from None
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        raise HintsError(f"hints file {p} is not valid YAML ({_yaml_problem(e)}); fix the syntax") from None
 
 
 def _hint_lines(p: Path, instruction: Any, hint: Any) -> str:
@@ -53,7 +34,7 @@ def load_hints(path: str | Path) -> dict[str, str]:
     p = Path(path).expanduser()
     if not p.is_file():
         raise HintsError(f"hints file {p} not found; set curation.scorer.params.hints=PATH or null")
-    doc = _read(p)
+    doc = read_yaml(p, HintsError, f"hints file {p}")
     if doc is None:  # an empty file: no hints
         return {}
     if not isinstance(doc, dict):

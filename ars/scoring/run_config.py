@@ -17,6 +17,7 @@ from omegaconf import OmegaConf
 
 from ars.common.config import ConfigError, check_choice, validate_run
 from ars.common.ray_cluster import validate_ray
+from ars.data.dataset_info import info_features
 from ars.data.lerobot_io import OUTCOME_KINDS, SOURCES, DatasetSpec, EpisodeCatalog, OutcomeSpec
 
 VLM_SCORERS = ("ars", "gvl", "topreward")  # scorers that query the endpoint of the top-level ``vlm`` group
@@ -248,14 +249,6 @@ def expand_shorthand(cfg: Any) -> None:
     ]
 
 
-def _info_features(root: str) -> dict | None:
-    info = Path(root) / "meta" / "info.json"
-    try:
-        return json.loads(info.read_text()).get("features") if info.is_file() else None
-    except ValueError:
-        return None
-
-
 def resolve_outcome(cfg: Any) -> None:
     """``dataset.outcome.kind=auto``: ``feature`` when every rollout dataset records ``outcome.feature``
     (LeRobot's ``next.success``) or the project builds the data, else ``none`` (unconditioned scoring)."""
@@ -265,7 +258,7 @@ def resolve_outcome(cfg: Any) -> None:
     if cfg.dataset.build.kind != "none":
         o.kind = "feature"
         return
-    feats = [_info_features(e.root) for e in cfg.dataset.datasets if e.source != "demo"]
+    feats = [info_features(e.root) for e in cfg.dataset.datasets if e.source != "demo"]
     o.kind = "feature" if feats and all(f is not None and o.feature in f for f in feats) else "none"
 
 
@@ -298,7 +291,7 @@ def drop_unused_scorer(cfg: Any) -> None:
         or cfg.dataset.build.kind != "none"
     ):
         return
-    feats = [_info_features(e.root) for e in cfg.dataset.datasets]
+    feats = [info_features(e.root) for e in cfg.dataset.datasets]
     if all(f is not None and not any(k.startswith("privileged.") for k in f) for f in feats):
         c.scorer.name = "none"
 
@@ -310,7 +303,7 @@ def resolve_camera(cfg: Any) -> None:
     if d.camera != "auto":
         return
     for e in d.datasets:
-        feats = _info_features(e.root) or {}
+        feats = info_features(e.root) or {}
         cams = [k for k, v in feats.items() if v.get("dtype") == "video"]
         if cams:
             d.camera = cams[0]

@@ -9,10 +9,10 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
+from ars.common.yaml_file import read_yaml, type_name
 from real_robot.telemetry.file_source import FileFeed, TelemetryFormatError
 from real_robot.telemetry.sample import TelemetryFeed, TelemetrySample, TelemetrySource
 from real_robot.telemetry.screw_monitor import LimitsError, ScrewLimits, ScrewMonitor
-from real_robot.telemetry.yaml_file import read_yaml, type_name
 
 __all__ = [
     "FEEDS",

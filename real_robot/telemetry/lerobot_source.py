@@ -15,9 +15,9 @@ import time
 from collections.abc import Callable, Iterator, Mapping
 from typing import Any
 
+from ars.common.yaml_file import type_name
 from real_robot.telemetry.file_source import TelemetryFormatError
 from real_robot.telemetry.sample import TelemetrySample
-from real_robot.telemetry.yaml_file import type_name
 
 
 def make_robot(robot_config: Mapping[str, Any]) -> Any:

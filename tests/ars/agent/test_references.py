@@ -19,7 +19,7 @@ TEXT = "{kind: text, text: 'cube on the disc'"
     [
         (
             "references: [\n",
-            r"is not valid YAML \(line 2, column 1: expected the node content, .*\); fix the",
+            r": not valid YAML \(line 2, column 1: expected the node content, .*\); fix the",
         ),
         ("- a\n- b\n", r"expected a non-empty list under 'references:' .*, got list at the top"),
         ("refs: [1]\n", r"expected a non-empty list under 'references:' .*, got no references: key"),

@@ -25,7 +25,7 @@ LAYOUT = "a mapping from the exact instruction to a hint or a list of hints"
     [
         (
             "a: [1, 2\nb: 3\n",
-            r"is not valid YAML \(line 2, column 2: expected ',' or '\]', but got ':'\); fix",
+            r": not valid YAML \(line 2, column 2: expected ',' or '\]', but got ':'\); fix",
         ),
         ("- put the cube\n- in the box\n", f"expected {LAYOUT} .*, got list"),
         ("42\n", f"expected {LAYOUT} .*, got int"),
@@ -46,7 +46,7 @@ def test_a_malformed_hints_file_names_the_file_and_the_fix(tmp_path, text, messa
 def test_unreadable_and_missing_files_are_named(tmp_path):
     path = tmp_path / "hints.yaml"
     path.write_bytes(b"\xff\xfe not text")
-    with pytest.raises(HintsError, match=r"hints\.yaml cannot be read .*; give a UTF-8 YAML file"):
+    with pytest.raises(HintsError, match=r"hints\.yaml: cannot be read .*; give a UTF-8 YAML file"):
         load_hints(path)
     with pytest.raises(HintsError, match="not found; set curation.scorer.params.hints=PATH or null"):
         load_hints(tmp_path / "nope.yaml")
@@ -63,7 +63,7 @@ def test_valid_hints_read_as_before(tmp_path):
 def test_a_hints_yaml_error_reaches_validate_as_a_config_error(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("a: [1, 2\nb: 3\n")
-    with pytest.raises(ScorerParamsError, match="scorer 'ars': hints file .* is not valid YAML"):
+    with pytest.raises(ScorerParamsError, match="scorer 'ars': hints file .*: not valid YAML"):
         make_scorer("ars", vlm={"name": "sim_oracle"}, hints=str(bad))
     cfg = compose_config(
         ["curation=ars_ref", "vlm=sim_oracle", f"curation.scorer.params.hints={bad}", "stages=[curate]"]
@@ -71,7 +71,7 @@ def test_a_hints_yaml_error_reaches_validate_as_a_config_error(tmp_path):
     with pytest.raises(ConfigError) as err:
         run_config.validate(cfg)
     assert str(err.value) == (
-        f"curation.scorer.params for scorer 'ars': hints file {bad} is not valid YAML "
+        f"curation.scorer.params for scorer 'ars': hints file {bad}: not valid YAML "
         "(line 2, column 2: expected ',' or ']', but got ':'); fix the syntax"
     )
 

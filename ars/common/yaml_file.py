@@ -1,7 +1,8 @@
-"""Reading the YAML files the telemetry takes (limits, LeRobot feed settings) with named errors.
+"""Reading a user's YAML file (hints, references, telemetry limits and feed settings) with named errors.
 
 A missing file, unreadable text or a syntax error raises the caller's error class with a message that
-starts with the argument as the user gave it (``limits=PATH``, ``telemetry=lerobot:PATH``).
+starts with how the caller names the file (``limits=PATH``, ``hints file PATH``), then the problem and
+the fix. ``yaml`` is imported on first use, so the utilities stay light.
 """
 
 from __future__ import annotations
@@ -9,10 +10,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import yaml
 
-
-def yaml_problem(e: yaml.YAMLError) -> str:
+def yaml_problem(e: Exception) -> str:
     """``line L, column C: problem`` of a YAML syntax error (its first line when it has no position)."""
     mark = getattr(e, "problem_mark", None)
     problem = getattr(e, "problem", None) or str(e).splitlines()[0]
@@ -21,6 +20,8 @@ def yaml_problem(e: yaml.YAMLError) -> str:
 
 def read_yaml(path: Path, error: type[ValueError], given: str) -> Any:
     """The YAML document of ``path`` (None for an empty file); ``given`` names the argument in messages."""
+    import yaml
+
     if not path.is_file():
         raise error(f"{given}: no such file" if not path.exists() else f"{given}: is not a file")
     try:
