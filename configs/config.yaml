@@ -31,6 +31,7 @@ eval:
   seed: 1000
   max_steps: 120      # control steps (12 s at 10 Hz; expert demos take about 4 s)
   n_videos: 1
+  workers: 2          # processes evaluating at once (local); each steps one scene on one core
   checkpoints: all    # all | last
   from_run: null      # stages=[evaluate]: evaluate <from_run>/train/checkpoints
 

@@ -33,7 +33,7 @@ def validate(cfg: Any) -> None:
         for key in ("max_steps", "videos"):
             if e.libero[key] < 0:
                 raise ConfigError(f"eval.libero.{key} must be >= 0, got {e.libero[key]}")
-    for key in ("n_episodes", "max_steps", "block"):
+    for key in ("n_episodes", "max_steps", "block", "workers"):
         if e[key] < 1:
             raise ConfigError(f"eval.{key} must be >= 1, got {e[key]}")
     if e.n_videos < 0:

@@ -202,7 +202,10 @@ class EvalCfg:
     n_videos: int = 2  # episodes per checkpoint saved as video
     checkpoints: str = "all"  # all | last
     executor: str = "local"  # local (this machine) | ray (actors of the ray group, any machine)
-    block: int = 5  # ManiSkill states per unit of work on Ray (eval.executor=ray); LIBERO: eval.libero.block
+    block: int = 5  # ManiSkill states per unit of work (Ray, or local workers); LIBERO: eval.libero.block
+    workers: int = (
+        1  # ManiSkill, eval.executor=local: processes evaluating blocks of states (1: this process)
+    )
     from_run: str | None = None  # stages=[evaluate]: evaluate <from_run>/train/checkpoints
     bank: str | None = None  # a bank of held-out states (sim_eval/maniskill/banks.py); null: n_episodes seeds
     results: str | None = None  # also write <results>/<curation.name>/seed_<seed>/step_<n>.json (aggregate)

@@ -28,6 +28,7 @@ eval:
   results: outputs/benchmark/results
   max_steps: 120
   n_videos: 0
+  workers: 1   # the grid runs two jobs at once (one core each)
   checkpoints: all
 
 hydra:

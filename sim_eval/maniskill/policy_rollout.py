@@ -51,9 +51,14 @@ def load_policy(pretrained: Path) -> tuple[Any, Any, Any]:
 
 
 def write_video(frames: list[np.ndarray], path: Path, fps: int) -> Path:
+    """An H.264 mp4 of ``frames`` (each H x W x 3 uint8) at ``fps``, written atomically; libx264's
+    per-video report (about 20 lines) is silenced."""
     import av
+    import av.logging
 
     from ars.common import atomic
+
+    av.logging.set_level(av.logging.ERROR)
 
     def write(tmp: Path) -> None:
         with av.open(str(tmp), "w", format="mp4") as c:

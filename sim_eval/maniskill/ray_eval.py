@@ -104,6 +104,42 @@ class SceneActor:
         return answer_block(block.key, len(block.states), block.pretrained, block.label(), load, run)
 
 
+class BlockTally:
+    """The driver's bookkeeping of block answers, whoever ran them (Ray actors or local processes):
+    the first failure of each key, the summed timing of each key's blocks, ``on_block(answer)`` for every
+    answer and ``on_checkpoint(key, timing)`` once the last block of a key without failures is in."""
+
+    def __init__(
+        self,
+        blocks: list[StatesBlock],
+        on_block: Callable[[dict], Any] | None = None,
+        on_checkpoint: Callable[[str, dict], Any] | None = None,
+    ) -> None:
+        self.left: dict[str, int] = {}
+        for b in blocks:
+            self.left[b.key] = self.left.get(b.key, 0) + 1
+        self.timing: dict[str, dict] = {}
+        self.errors: dict[str, str] = {}
+        self.on_block, self.on_checkpoint = on_block, on_checkpoint
+
+    def take(self, answer: dict) -> None:
+        from sim_eval.maniskill.checkpoint_eval import no_timing
+
+        k = answer["key"]
+        self.left[k] -= 1
+        if "error" in answer:
+            self.errors.setdefault(k, f"{answer['error']} (worker {answer['worker']})")
+        else:
+            t = self.timing.setdefault(k, no_timing())
+            for name in t:
+                t[name] += answer["timing"][name]
+        if self.on_block is not None:
+            self.on_block(answer)
+        if self.left[k] == 0 and k not in self.errors and self.on_checkpoint is not None:
+            t = self.timing[k]
+            self.on_checkpoint(k, {**t, "seconds": round(t["seconds"], 3)})
+
+
 def evaluate_all(
     ray_cfg: Any,
     blocks: list[StatesBlock],
@@ -114,34 +150,15 @@ def evaluate_all(
     key that had a failed block. ``on_block`` gets every block's answer as it comes in (a progress bar);
     ``on_checkpoint(key, timing)`` is called when the last block of a key without failures is in, with
     the summed timing of its blocks (seconds are actor seconds)."""
-    from sim_eval.maniskill.checkpoint_eval import no_timing
-
-    left: dict[str, int] = {}
-    for b in blocks:
-        left[b.key] = left.get(b.key, 0) + 1
-    timing: dict[str, dict] = {}
-    errors: dict[str, str] = {}
+    tally = BlockTally(blocks, on_block, on_checkpoint)
     with RayEvaluator(ray_cfg, SceneActor) as evaluator:
         for b in blocks:
             evaluator.submit(b)
         while evaluator.in_flight:
             answer = evaluator.next_done()
-            if answer is None:
-                continue
-            k = answer["key"]
-            left[k] -= 1
-            if "error" in answer:
-                errors.setdefault(k, f"{answer['error']} (worker {answer['worker']})")
-            else:
-                t = timing.setdefault(k, no_timing())
-                for name in t:
-                    t[name] += answer["timing"][name]
-            if on_block is not None:
-                on_block(answer)
-            if left[k] == 0 and k not in errors and on_checkpoint is not None:
-                t = timing[k]
-                on_checkpoint(k, {**t, "seconds": round(t["seconds"], 3)})
-    return errors
+            if answer is not None:
+                tally.take(answer)
+    return tally.errors
 
 
 def failed(errors: dict[str, str], total: int) -> CheckpointsFailed:

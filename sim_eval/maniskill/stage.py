@@ -98,7 +98,12 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
             )
         results.append(result)
 
-    errors = (_evaluate_ray if e.executor == "ray" else _evaluate_local)(cfg, pending, states, bar, finish)
+    if e.executor == "ray":
+        errors = _evaluate_blocks(cfg, pending, states, bar, finish, workers=None)
+    elif e.workers > 1 and len(pending) * len(states) > e.block:
+        errors = _evaluate_blocks(cfg, pending, states, bar, finish, workers=e.workers)
+    else:
+        errors = _evaluate_local(cfg, pending, states, bar, finish)
     bar.close()
     if errors:
         from sim_eval.maniskill.ray_eval import failed
@@ -173,15 +178,21 @@ def _evaluate_local(
     return {}
 
 
-def _evaluate_ray(
-    cfg: Any, pending: list[_Pending], states: list[tuple[int, int]], bar: Any, finish: Callable
+def _evaluate_blocks(
+    cfg: Any,
+    pending: list[_Pending],
+    states: list[tuple[int, int]],
+    bar: Any,
+    finish: Callable,
+    workers: int | None,
 ) -> dict[str, str]:
-    """Evaluate ``pending`` on Ray actors, blocks of ``eval.block`` states of every checkpoint in flight at
-    once, ``finish(pending, timing)`` as each checkpoint's last block is in (timing in actor seconds);
-    returns the first failure of each failed checkpoint, by ``_Pending.key``."""
+    """Evaluate ``pending`` in blocks of ``eval.block`` states of every checkpoint in flight at once: on
+    Ray actors (``workers`` None) or in ``workers`` local processes; ``finish(pending, timing)`` as each
+    checkpoint's last block is in (timing in worker seconds); returns the first failure of each failed
+    checkpoint, by ``_Pending.key``."""
     from sim_eval.maniskill.checkpoint_eval import no_timing
     from sim_eval.maniskill.features import FPS
-    from sim_eval.maniskill.ray_eval import blocks_of, evaluate_all
+    from sim_eval.maniskill.ray_eval import blocks_of
 
     blocks = []
     for p in pending:
@@ -211,7 +222,16 @@ def _evaluate_ray(
         if "timing" in answer:
             bar.update(answer["n"])
 
-    return evaluate_all(cfg.ray, blocks, tick, lambda key, timing: finish(by_key[key], timing))
+    def done_with(key: str, timing: dict) -> None:
+        finish(by_key[key], timing)
+
+    if workers is None:
+        from sim_eval.maniskill.ray_eval import evaluate_all
+
+        return evaluate_all(cfg.ray, blocks, tick, done_with)
+    from sim_eval.maniskill.process_eval import evaluate_in_processes
+
+    return evaluate_in_processes(min(workers, len(blocks)), blocks, tick, done_with)
 
 
 def eval_states(cfg: Any) -> tuple[list[tuple[int, int]], Any]:

@@ -77,6 +77,7 @@ def test_curate_train_evaluate_then_evaluate_alone_resumes(tiny_data, tmp_path):
     assert list(merged)[:3] == ["curate", "train", "evaluate"] and merged["evaluate"]["best"] == ev["best"]
 
     _evaluate_on_ray_matches_local(tiny_data, tmp_path, run)
+    _evaluate_in_processes_matches_local(tiny_data, tmp_path, run)
 
     # Other evaluation states never reuse finished results or episodes.
     third = _train(
@@ -84,6 +85,29 @@ def test_curate_train_evaluate_then_evaluate_alone_resumes(tiny_data, tmp_path):
     )
     assert third.returncode == 0, third.stderr[-3000:]
     assert json.loads(result.read_text())["episodes"] == 3
+
+
+def _evaluate_in_processes_matches_local(tiny_data, tmp_path, run):
+    """eval.workers=2 (two spawned processes, a block per state) gives every checkpoint's episodes of the
+    evaluation in this process, episode by episode, and its timing counts every episode."""
+    proc = _train(
+        tiny_data,
+        tmp_path,
+        "proc_run",
+        "stages=[evaluate]",
+        f"eval.from_run={run}",
+        "eval.workers=2",
+        "eval.block=1",
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    keys = ("state", "seed", "success", "steps", "video")
+    for step in ("000001", "000002"):
+        local = json.loads((run / "evaluate" / "results" / f"{step}.json").read_text())
+        mine = json.loads((tmp_path / "proc_run" / "evaluate" / "results" / f"{step}.json").read_text())
+        strip = [{k: e[k] for k in keys if k != "video"} for e in mine["episodes_detail"]]
+        assert strip == [{k: e[k] for k in keys if k != "video"} for e in local["episodes_detail"]]
+        assert mine["timing"]["episodes"] == len(local["episodes_detail"])
+    assert len(list((tmp_path / "proc_run" / "evaluate" / "videos").glob("*.mp4"))) == 2
 
 
 def _evaluate_on_ray_matches_local(tiny_data, tmp_path, run):
