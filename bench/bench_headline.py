@@ -56,11 +56,11 @@ def main(argv: list[str]) -> int:
         ("render on demand (data step)", render_s),
         (f"ARS scoring ({curate['seconds']['episodes_scored']} episodes)", curate["seconds"]["scoring"]),
         ("training (curated policy)", train["wall_time_s"]),
-        ("everything else (evaluation, vanilla baseline, start-up)", None),
     ]
+    rows.append(("everything else (evaluation, vanilla baseline, start-up)", total - sum(r[1] for r in rows)))
     print(f"\nheadline on the embedded default ({'first run after make demo' if fresh else 'rerun'}):")
     for name, s in rows:
-        print(f"  {name:58s} {'' if s is None else f'{s:8.1f} s'}")
+        print(f"  {name:58s} {s:8.1f} s")
     verdict = "MET" if total <= TARGET_S else "MISSED"
     print(f"  {'whole command':58s} {total:8.1f} s   target <= {TARGET_S:.0f} s: {verdict}")
     print(f"report: {run / 'report.md'}")
