@@ -17,22 +17,23 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from ars.common.errors import ArsError
+
 
 def main(argv: list[str] | None = None) -> int:
     from hydra.errors import HydraException
     from omegaconf import OmegaConf
 
-    from ars.common.cli_args import Arg, ArgError, split_parse
-    from ars.common.config import REPO_ROOT, ConfigError, compose
+    from ars.common.cli_args import Arg, split_parse
+    from ars.common.config import REPO_ROOT, compose
     from ars.scoring import run_config, stage_curate
     from ars.scoring.dry_run import estimate
-    from ars.scoring.errors import ScoringError
 
     own_spec = {"out": Arg(str, ""), "dry_run": Arg(bool, False)}
     try:
         own, overrides = split_parse(list(sys.argv[1:] if argv is None else argv), own_spec)
         cfg = compose(["stages=[curate]", *overrides])
-    except (ArgError, HydraException) as e:
+    except (ArsError, HydraException) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     out = Path(own.get("out") or REPO_ROOT / "outputs" / "score" / cfg.curation.name)
@@ -50,7 +51,7 @@ def main(argv: list[str] | None = None) -> int:
                 print(estimate(cfg))
             return 0
         result = stage_curate.run(cfg, out)
-    except (ConfigError, ValueError, FileNotFoundError, ScoringError) as e:
+    except ArsError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     usage = result.get("ars_usage") or {}

@@ -11,14 +11,16 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from ars.common.errors import ArsError
+
 
 def main(argv: list[str] | None = None) -> int:
     from hydra.errors import HydraException
 
     from ars.common.cli_args import split_own
-    from ars.common.config import ConfigError, compose
+    from ars.common.config import compose
     from ars.scoring import run_config
-    from ars.scoring.show_episode import NotScored, show_episode
+    from ars.scoring.show_episode import show_episode
 
     own, overrides = split_own(list(sys.argv[1:] if argv is None else argv), ("episode", "out"))
     if not own.get("episode", "").isdigit():
@@ -28,7 +30,7 @@ def main(argv: list[str] | None = None) -> int:
         cfg = compose(["stages=[curate]", "run_dir=.", *overrides])
         run_config.validate(cfg)
         paths = show_episode(cfg, int(own["episode"]), Path(own.get("out") or "."))
-    except (HydraException, ConfigError, NotScored, ValueError, FileNotFoundError) as e:
+    except (HydraException, ArsError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     for p in paths:

@@ -69,7 +69,7 @@ def curate(data: Path, out: Path) -> Path:
     from ars.common.config import compose
     from ars.reports import run_report
     from ars.scoring import stage_curate
-    from train import validate
+    from sim_eval.pipeline import validate
 
     run = out / "run"
     cfg = compose(

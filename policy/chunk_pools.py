@@ -11,11 +11,13 @@ from dataclasses import dataclass
 
 import pandas as pd
 
+from ars.common.errors import ArsError
+
 POOLS = ("demo", "rollout")
 _NEEDED = ("episode_index", "frame_index", "kept", "source")
 
 
-class PoolError(ValueError):
+class PoolError(ArsError, ValueError):
     pass
 
 

@@ -10,11 +10,13 @@ from __future__ import annotations
 
 from typing import Any
 
+from ars.common.errors import ArsError
+
 PRECISIONS = ("no", "bf16", "fp16")
 _FROM_DTYPE = {"bfloat16": "bf16", "float16": "fp16", "float32": "no"}
 
 
-class DistributedError(ValueError):
+class DistributedError(ArsError, ValueError):
     """Bad process or precision settings; the message names the key and the fix."""
 
 

@@ -14,8 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ars.common.errors import ArsError
 
-class EnvStateError(ValueError):
+
+class EnvStateError(ArsError, ValueError):
     """A malformed term or a missing feature; the message names the term."""
 
 

@@ -27,6 +27,7 @@ import pandas as pd
 
 from ars.common import atomic
 from ars.common.cli_args import Arg, parse_or_exit
+from ars.common.errors import MissingInput
 from ars.data.curve import densify
 
 
@@ -76,9 +77,7 @@ def export(run_dir: Path, out: Path | None = None) -> list[Path]:
     report = run_dir / "report.json"
     selection_path = run_dir / "curate" / "selection.parquet"
     if not report.is_file() or not selection_path.is_file():
-        raise FileNotFoundError(
-            f"{run_dir} is not a curate run directory (report.json, curate/selection.parquet)"
-        )
+        raise MissingInput(f"{run_dir} is not a curate run directory (report.json, curate/selection.parquet)")
     cfg = json.loads(report.read_text())["config"]
     return export_datasets(run_dir, cfg["dataset"]["datasets"], out)
 
@@ -110,7 +109,8 @@ def export_datasets(run_dir: Path, datasets: list[dict], out: Path | None = None
 SPEC = {"run": Arg(str, help="a run directory with a curate stage"), "out": Arg(str, "", "output folder")}
 
 
-def main(argv: list[str]) -> int:
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
     a = parse_or_exit(argv, SPEC, "python -m policy.lerobot_weights run=RUN_DIR [out=DIR]")
     try:
         paths = export(Path(a["run"]), Path(a["out"]) if a["out"] else None)
@@ -123,4 +123,4 @@ def main(argv: list[str]) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    sys.exit(main())

@@ -14,10 +14,12 @@ from collections.abc import Iterator
 
 import numpy as np
 
+from ars.common.errors import ArsError
+
 _BLOCK = 4096  # draws generated per RNG block; any draw is recomputed from (seed, its block)
 
 
-class SamplerError(ValueError):
+class SamplerError(ArsError, ValueError):
     """Bad sampler settings; the message names the pool or key."""
 
 

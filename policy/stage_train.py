@@ -13,6 +13,7 @@ import pandas as pd
 from omegaconf import OmegaConf
 
 from ars.common import atomic
+from ars.common.errors import MissingInput
 from policy.build import build_policy, camera_args
 from policy.chunk_pools import ChunkPools, PoolError
 from policy.state_chunks import ENV_STATE, STATE, StateChunks, load_columns
@@ -23,7 +24,7 @@ def selection_path(cfg: Any, run_dir: Path) -> Path:
     src = Path(cfg.curate.from_run) if cfg.curate.from_run else Path(run_dir)
     path = src / "curate" / "selection.parquet"
     if not path.is_file():
-        raise FileNotFoundError(
+        raise MissingInput(
             f"no curation selection at {path}; run the curate stage first or set curate.from_run=<run dir>"
         )
     return path

@@ -12,6 +12,8 @@ from __future__ import annotations
 import sys
 from collections.abc import Callable
 
+from ars.common.errors import ArsError
+
 
 def _commands() -> dict[str, Callable[[list[str]], int]]:
     from real_robot.commands import export, log, session, status, summary
@@ -25,7 +27,8 @@ def _commands() -> dict[str, Callable[[list[str]], int]]:
     }
 
 
-def main(argv: list[str]) -> int:
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
     commands = _commands()
     if not argv or argv[0] in ("-h", "--help"):
         print(__doc__)
@@ -33,8 +36,12 @@ def main(argv: list[str]) -> int:
     if argv[0] not in commands:
         print(f"error: unknown command {argv[0]!r}; known: {', '.join(commands)}", file=sys.stderr)
         return 2
-    return commands[argv[0]](argv[1:])
+    try:
+        return commands[argv[0]](argv[1:])
+    except ArsError as e:  # every named error of the commands (store, records, limits, telemetry)
+        print(f"error: {e}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    sys.exit(main())

@@ -14,10 +14,12 @@ from pathlib import Path
 from sqlalchemy import Connection, Engine, create_engine, event, make_url
 from sqlalchemy.exc import ArgumentError, NoSuchModuleError
 
+from ars.common.errors import ArsError
+
 BUSY_TIMEOUT_MS = 60_000
 
 
-class StoreOpenError(ValueError):
+class StoreOpenError(ArsError, ValueError):
     pass
 
 

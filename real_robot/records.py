@@ -18,6 +18,7 @@ from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+from ars.common.errors import ArsError
 from real_robot import times
 
 OUTCOMES = ("success", "failure", "timeout", "aborted")
@@ -28,7 +29,7 @@ MAX_TEXT = 2000
 MAX_PLANNED = 100_000
 
 
-class RecordError(ValueError):
+class RecordError(ArsError, ValueError):
     """An invalid field; ``str(e)`` is ``"<field>: <problem and fix>"``."""
 
     def __init__(self, field_name: str, problem: str):

@@ -33,6 +33,8 @@ from sqlalchemy import (
     text,
 )
 
+from ars.common.errors import ArsError
+
 SCHEMA_VERSION = 2
 
 metadata = MetaData()
@@ -112,7 +114,7 @@ def _v2(conn: Connection) -> None:
 MIGRATIONS: dict[int, Callable[[Connection], None]] = {1: _v1, 2: _v2}
 
 
-class SchemaError(RuntimeError):
+class SchemaError(ArsError, RuntimeError):
     pass
 
 

@@ -23,6 +23,7 @@ from pathlib import Path
 from sqlalchemy import Connection, func, select
 from sqlalchemy.exc import DBAPIError, IntegrityError
 
+from ars.common.errors import ArsError
 from real_robot import times
 from real_robot.engine import StoreOpenError, display, hide, make_engine
 from real_robot.records import RecordError, SessionSpec, TrialRecord, check_in_session, check_name
@@ -42,7 +43,7 @@ from real_robot.store_rows import (
 __all__ = ["TrialStore", "StoreError", "TrialConflict", "StoredTrial", "Session", "Plan", "WriteResult"]
 
 
-class StoreError(ValueError):
+class StoreError(ArsError, ValueError):
     """A refused store operation; the message names the field and the fix."""
 
 

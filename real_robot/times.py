@@ -10,8 +10,10 @@ import math
 import time
 from datetime import UTC, datetime
 
+from ars.common.errors import ArsError
 
-class TimeError(ValueError):
+
+class TimeError(ArsError, ValueError):
     pass
 
 

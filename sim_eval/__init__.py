@@ -5,7 +5,8 @@
 - ``sim_eval.libero``: LIBERO-Long rollouts with LeRobot's environment, data collection, the
   ``eval.kind=libero`` evaluator and the sweep over runs.
 - ``sim_eval.mismatch``: the semantic-mismatch benchmark of reward quality.
-- Top-level modules: the evaluate stage (``stage_evaluate``), the run-config checks of ``eval``
+- Top-level modules: the pipeline below ``train.py`` (``pipeline``), the evaluate stage and its registry of
+  evaluation kinds (``stage_evaluate``), the run-config checks of ``eval``
   (``run_config``), the data step of ``train.py`` (``dataset_build``), the vanilla baseline, the
   curation benchmark driver and report, aggregation of results over seeds, paired statistics.
 

@@ -23,6 +23,7 @@ from pathlib import Path
 
 from ars.common import atomic
 from ars.common.cli_args import Arg, parse_or_exit
+from ars.common.errors import ArsError
 from sim_eval.seed_summary import aggregate
 
 BASELINE = "vanilla"
@@ -30,7 +31,7 @@ _SEED = re.compile(r"^seed_(\d+)$")
 _STEP = re.compile(r"^step_(\d+)\.json$")
 
 
-class ResultError(ValueError):
+class ResultError(ArsError, ValueError):
     """A malformed result file; the message names the file and the field."""
 
 
@@ -147,7 +148,8 @@ def table(summary: dict) -> str:
     return "\n".join(lines)
 
 
-def main(argv: list[str]) -> int:
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
     a = parse_or_exit(
         argv,
         {"results": Arg(str, help="folder of <method>/seed_<k>/step_<n>.json")},
@@ -174,4 +176,4 @@ def main(argv: list[str]) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    sys.exit(main())

@@ -72,7 +72,8 @@ def _ints(raw: str, key: str) -> list[int]:
     return out
 
 
-def main(argv: list[str]) -> int:
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
     own_raw, overrides = split_own(argv, tuple(OWN))
     try:
         a = parse([f"{k}={v}" for k, v in own_raw.items()], OWN)
@@ -137,4 +138,4 @@ def main(argv: list[str]) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    sys.exit(main())

@@ -27,14 +27,24 @@ import numpy as np
 
 from ars.common import atomic
 from ars.common.cli_args import Arg, parse_or_exit
+from ars.common.errors import ArsError
+from ars.common.registry import Registry
 from sim_eval import paired_stats
-from sim_eval.aggregate import ResultError, collect, per_seed
+from sim_eval.aggregate import collect, per_seed
 
-METHODS = ("vanilla", "success_only", "privileged", "privileged_stage", "random_keep", "expert_only")
-BASELINES = ("vanilla", "random_keep")
+# The benchmark's methods (curation presets), in the report's row order; tag "baseline": a row the
+# curated methods are compared against (paired tests), not a curation.
+METHODS: Registry[str] = Registry("benchmark method", "methods")
+METHODS.register("vanilla", "BC on every chunk", tags=("baseline",))
+METHODS.register("success_only", "every chunk of the successful rollouts")
+METHODS.register("privileged", "simulator-state progress, zero rule")
+METHODS.register("privileged_stage", "simulator-state progress, stage bins")
+METHODS.register("random_keep", "a seeded random subset as large as the zero rule's", tags=("baseline",))
+METHODS.register("expert_only", "the expert demos alone")
+BASELINES = METHODS.names(tag="baseline")
 
 
-class ReportError(ValueError):
+class ReportError(ArsError, ValueError):
     """Results that cannot be reported together; the message names the file or method."""
 
 
@@ -339,7 +349,8 @@ def plot(s: dict, path: Path) -> Path:
     return out
 
 
-def main(argv: list[str]) -> int:
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
     a = parse_or_exit(
         argv,
         {
@@ -358,7 +369,7 @@ def main(argv: list[str]) -> int:
         if not found:
             raise ReportError(f"no <method>/seed_<k>/step_<n>.json under {root}")
         s = summarize(found, Path(a["data"]) if a["data"] else None)
-    except (ReportError, ResultError, paired_stats.StatsError) as e:
+    except ArsError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     s["plot"] = str(plot(s, out / "success_vs_step.png"))
@@ -371,4 +382,4 @@ def main(argv: list[str]) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    sys.exit(main())

@@ -26,12 +26,14 @@ from fractions import Fraction
 
 import numpy as np
 
+from ars.common.errors import ArsError
+
 TIE_TOLERANCE = 1e-12
 # Rows of resampled state indices drawn per batch are capped so that one batch holds about this many.
 _BOOTSTRAP_BATCH_CELLS = 2_000_000
 
 
-class StatsError(ValueError):
+class StatsError(ArsError, ValueError):
     """Input that these statistics cannot be computed from; the message names the problem."""
 
 

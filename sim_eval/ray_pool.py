@@ -21,6 +21,8 @@ import socket
 from collections.abc import Callable
 from typing import Any
 
+from ars.common.errors import ArsError
+
 
 def worker_name() -> str:
     """``host:pid`` of this process (the worker a failure is reported with)."""
@@ -49,7 +51,7 @@ def answer_block(
         return {**base, "error": f"{label} failed: {describe(e)}"}
 
 
-class RayEvalError(RuntimeError):
+class RayEvalError(ArsError, RuntimeError):
     """Evaluation on Ray could not finish; finished rollouts are on disk (a rerun goes on)."""
 
 

@@ -8,8 +8,8 @@ from __future__ import annotations
 from typing import Any
 
 from ars.common.config import ConfigError, check_choice
-
-EVAL_KINDS = ("maniskill", "libero", "real_robot")
+from sim_eval.stage_evaluate import EVAL_KINDS
+from sim_eval.stage_evaluate import validate as validate_kind
 
 
 def validate(cfg: Any) -> None:
@@ -22,17 +22,7 @@ def validate(cfg: Any) -> None:
         from ars.common.ray_cluster import validate_ray
 
         validate_ray(cfg.ray, "eval")
-    if e.kind == "real_robot":
-        from sim_eval.real_robot_session import validate as validate_real_robot
-
-        validate_real_robot(cfg)
-    if e.kind == "libero":
-        for key in ("rollouts", "workers", "block", "image_size", "every"):
-            if e.libero[key] < 1:
-                raise ConfigError(f"eval.libero.{key} must be >= 1, got {e.libero[key]}")
-        for key in ("max_steps", "videos"):
-            if e.libero[key] < 0:
-                raise ConfigError(f"eval.libero.{key} must be >= 0, got {e.libero[key]}")
+    validate_kind(cfg)
     for key in ("n_episodes", "max_steps", "block", "workers"):
         if e[key] < 1:
             raise ConfigError(f"eval.{key} must be >= 1, got {e[key]}")

@@ -10,15 +10,15 @@ import json
 from pathlib import Path
 from typing import Any
 
+from ars.common.errors import MissingInput
+
 
 def checkpoints_dir(cfg: Any, run_dir: Path) -> Path:
     """``<run>/train/checkpoints`` of this run, or of ``eval.from_run``; FileNotFoundError when empty."""
     src = Path(cfg.eval.from_run) if cfg.eval.from_run else Path(run_dir)
     d = src / "train" / "checkpoints"
     if not d.is_dir() or not any(p.is_dir() for p in d.iterdir()):
-        raise FileNotFoundError(
-            f"no checkpoints in {d}; run the train stage first or set eval.from_run=<run dir>"
-        )
+        raise MissingInput(f"no checkpoints in {d}; run the train stage first or set eval.from_run=<run dir>")
     return d
 
 

@@ -56,7 +56,8 @@ def collect(runs: Path) -> list[dict]:
     return rows
 
 
-def main(argv: list[str]) -> int:
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
     a = parse_or_exit(
         argv, {"runs": Arg(str, help="a multirun folder")}, "python -m sim_eval.seed_summary runs=DIR"
     )
@@ -76,4 +77,4 @@ def main(argv: list[str]) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    sys.exit(main())

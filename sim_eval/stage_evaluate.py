@@ -1,24 +1,97 @@
-"""The evaluate stage: roll out every checkpoint of the run's train stage in the simulator ``eval.kind``
-names; each evaluator writes under ``<run_dir>/evaluate/`` and returns the stage's report entry.
+"""The evaluate stage: the evaluation kinds (``eval.kind``) and what each one reads of the ``eval`` group.
 
-``maniskill`` (the embedded scene): :mod:`sim_eval.maniskill.stage`; ``libero``: :mod:`sim_eval.libero.stage`;
-``real_robot`` (a lab's own data, no simulator): :mod:`sim_eval.real_robot_session` writes the trial session.
+
+Each kind is a module with ``run(cfg, run_dir) -> dict`` (the evaluate stage's report entry), imported
+when the stage runs, a light check of its keys (:func:`validate`, with the rest of the config, before
+anything runs) and a check of its input files (:func:`check_inputs`, after the data step, which may
+write them, and before the first stage: a bad ``eval.bank`` is refused before curation and training, not
+after). The keys of ``eval`` that a kind does not read are refused when they are set (``eval.bank`` or
+``eval.results`` under ``eval.kind=libero`` would otherwise be silently ignored).
 """
 
 from __future__ import annotations
 
-from pathlib import Path
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
+from ars.common.config import ConfigError
+from ars.common.registry import Registry
 
-def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
-    """Evaluate the checkpoints with the evaluator of ``cfg.eval.kind`` (checked by sim_eval.run_config)."""
-    if cfg.eval.kind == "real_robot":
-        from sim_eval import real_robot_session
 
-        return real_robot_session.run(cfg, run_dir)
-    if cfg.eval.kind == "libero":
-        from sim_eval.libero import stage
-    else:
-        from sim_eval.maniskill import stage
-    return stage.run(cfg, run_dir)
+@dataclass(frozen=True)
+class EvalKind:
+    """An evaluator: ``module`` has ``run(cfg, run_dir)``; ``validate(cfg)`` checks its keys (no simulator
+    is imported); ``inputs(cfg)`` loads its input files (None: it has none); ``unused`` are the optional
+    ``eval.*`` keys it never reads, refused when not null."""
+
+    module: str
+    validate: Callable[[Any], None]
+    inputs: Callable[[Any], None] | None = None
+    unused: tuple[str, ...] = ()
+
+
+def _maniskill(cfg: Any) -> None:
+    """The ManiSkill keys are checked by the group's common checks (sim_eval.run_config)."""
+
+
+def _maniskill_inputs(cfg: Any) -> None:
+    from sim_eval.maniskill.stage import eval_states
+
+    eval_states(cfg)  # loads and checks eval.bank (BankError naming the file and the fix)
+
+
+def _libero(cfg: Any) -> None:
+    lib = cfg.eval.libero
+    for key in ("rollouts", "workers", "block", "image_size", "every"):
+        if lib[key] < 1:
+            raise ConfigError(f"eval.libero.{key} must be >= 1, got {lib[key]}")
+    for key in ("max_steps", "videos"):
+        if lib[key] < 0:
+            raise ConfigError(f"eval.libero.{key} must be >= 0, got {lib[key]}")
+
+
+def _real_robot(cfg: Any) -> None:
+    from sim_eval.real_robot_session import validate
+
+    validate(cfg)
+
+
+EVAL_KINDS: Registry[EvalKind] = Registry("evaluation kind", "eval.kind")
+EVAL_KINDS.register("maniskill", EvalKind("sim_eval.maniskill.stage", _maniskill, _maniskill_inputs))
+EVAL_KINDS.register(
+    "libero",
+    EvalKind("sim_eval.libero.stage", _libero, unused=("bank", "results")),  # eval.libero.results instead
+)
+EVAL_KINDS.register(
+    "real_robot", EvalKind("sim_eval.real_robot_session", _real_robot, unused=("bank", "results"))
+)
+
+
+def validate(cfg: Any) -> None:
+    """Check the keys of the chosen ``eval.kind``; raise ConfigError naming the key."""
+    e = cfg.eval
+    kind = EVAL_KINDS.get(e.kind)
+    for key in kind.unused:
+        if e.get(key) is not None:
+            readers = ", ".join(n for n in EVAL_KINDS.names() if key not in EVAL_KINDS.get(n).unused)
+            hint = " (LIBERO writes its results under eval.libero.results)" if e.kind == "libero" else ""
+            raise ConfigError(
+                f"eval.{key}={e[key]!r} is not read by eval.kind={e.kind} (only by {readers}); "
+                f"remove it{hint}"
+            )
+    kind.validate(cfg)
+
+
+def check_inputs(cfg: Any) -> None:
+    """Load the chosen kind's input files (the ManiSkill bank); raise its named error."""
+    kind = EVAL_KINDS.get(cfg.eval.kind)
+    if kind.inputs is not None:
+        kind.inputs(cfg)
+
+
+def run(cfg: Any, run_dir: Any) -> dict[str, Any]:
+    """The evaluate stage: the evaluator of ``cfg.eval.kind`` rolls out the run's checkpoints."""
+    import importlib
+
+    return importlib.import_module(EVAL_KINDS.get(cfg.eval.kind).module).run(cfg, run_dir)

@@ -155,7 +155,7 @@ def curate_on_fixture(tiny_data, tmp_path, overrides: list[str]):
     from omegaconf import OmegaConf
 
     from ars.scoring import stage_curate
-    from train import validate
+    from sim_eval.pipeline import validate
 
     cfg = compose_config(
         [

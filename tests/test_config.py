@@ -8,7 +8,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 
 from ars.common.config import REPO_ROOT, ConfigError, register
-from train import validate
+from sim_eval.pipeline import validate
 
 CONFIGS = REPO_ROOT / "configs"
 register()

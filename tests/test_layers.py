@@ -1,5 +1,6 @@
-"""The package layers hold: no module imports a package above its own layer (lazy imports included), and
-the utilities, ``real_robot`` and the pure cores load neither torch nor lerobot."""
+"""The package layers hold: no module imports a package above its own layer (lazy imports included), no
+product or bench module imports ``train``, there is no import circle, and the utilities, ``real_robot``
+and the pure cores load neither torch nor lerobot."""
 
 from __future__ import annotations
 
@@ -28,6 +29,7 @@ RANKS = {
     "ars.review": 7,  # the review web application (reads runs through ars.scoring)
     "policy": 8,
     "sim_eval": 9,
+    "train": 10,  # the entry script (checked with bench/ by test_nothing_but_tests_imports_train)
 }
 # real_robot stands beside the others and may use only the utilities.
 REAL_ROBOT_MAY_IMPORT = ("ars.common", "real_robot")
@@ -42,6 +44,13 @@ def _modules() -> dict[str, Path]:
             parts = p.relative_to(ROOT).with_suffix("").parts
             name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
             out[name] = p
+    return out
+
+
+def _entry_and_bench() -> dict[str, Path]:
+    """``train`` (the entry script) and every ``bench/`` script, named as modules."""
+    out = {"train": ROOT / "train.py"}
+    out |= {f"bench.{p.stem}": p for p in (ROOT / "bench").glob("*.py")}
     return out
 
 
@@ -60,7 +69,7 @@ def _imports(name: str, path: Path) -> set[str]:
                 module = node.module or ""
             found.add(module)
             found |= {f"{module}.{a.name}" for a in node.names}
-    return {m for m in found if m.split(".")[0] in PACKAGES}
+    return {m for m in found if m.split(".")[0] in (*PACKAGES, "train")}
 
 
 def _layer(module: str) -> str:
@@ -86,6 +95,66 @@ def test_no_module_imports_a_layer_above_its_own():
             elif theirs != mine and RANKS[theirs] >= RANKS[mine]:
                 wrong.append(f"{name} [{mine}] -> {dep} [{theirs}]")
     assert not wrong, "imports against the layers:\n" + "\n".join(wrong)
+
+
+def test_nothing_but_tests_imports_train():
+    """train.py is the thin Hydra main on top: products and benches use sim_eval.pipeline instead."""
+    wrong = [
+        f"{name} -> {dep}"
+        for name, path in sorted({**_modules(), **_entry_and_bench()}.items())
+        for dep in _imports(name, path)
+        if dep == "train" or dep.startswith("train.")
+    ]
+    assert not wrong, "import train (use sim_eval.pipeline):\n" + "\n".join(wrong)
+
+
+def test_the_entry_script_and_benches_import_only_existing_project_modules():
+    """train.py and bench/ are covered too: every project module they name exists (so the layer check of
+    the packages they import is the whole story)."""
+    mods = _modules()
+    missing = [
+        f"{name} -> {dep}"
+        for name, path in sorted(_entry_and_bench().items())
+        for dep in _imports(name, path)
+        if dep != "train" and not any(dep == m or dep.startswith(m + ".") for m in mods)
+    ]
+    assert not missing, "\n".join(missing)
+
+
+def _graph() -> dict[str, set[str]]:
+    """module -> the project modules it imports (anywhere in the file), over packages, train.py and bench/."""
+    mods = {**_modules(), **_entry_and_bench()}
+    graph: dict[str, set[str]] = {}
+    for name, path in mods.items():
+        deps = set()
+        for dep in _imports(name, path):
+            parts = dep.split(".")
+            while parts and ".".join(parts) not in mods:
+                parts.pop()  # ``from a.b import name``: the module is the longest known prefix
+            if parts and ".".join(parts) != name:
+                deps.add(".".join(parts))
+        graph[name] = deps
+    return graph
+
+
+def test_no_import_circles():
+    graph = _graph()
+    state: dict[str, int] = {}  # 1: on the current path, 2: done
+    circles = []
+
+    def visit(node: str, path: list[str]) -> None:
+        state[node] = 1
+        for dep in sorted(graph[node]):
+            if state.get(dep) == 1:
+                circles.append(" -> ".join([*path[path.index(dep) :], dep]))
+            elif dep not in state:
+                visit(dep, [*path, dep])
+        state[node] = 2
+
+    for node in sorted(graph):
+        if node not in state:
+            visit(node, [node])
+    assert not circles, "import circles (function-level imports included):\n" + "\n".join(circles)
 
 
 def test_the_layer_table_covers_every_ars_subpackage():

@@ -22,12 +22,13 @@ from typing import Any
 
 import numpy as np
 
+from ars.common.errors import ArsError
 from ars.common.yaml_file import read_yaml
 
 CLIP_FRAMES = 8
 
 
-class ReferencesError(ValueError):
+class ReferencesError(ArsError, ValueError):
     """A malformed references file; the message names the file and entry."""
 
 

@@ -11,6 +11,8 @@ import sys
 from dataclasses import dataclass
 from typing import Any, NoReturn
 
+from ars.common.errors import ArsError
+
 _REQUIRED = object()
 
 BOOL_SPELLINGS = ("true", "false", "1", "0", "yes", "no")  # in pairs: true, then false
@@ -18,7 +20,7 @@ TRUE_WORDS = BOOL_SPELLINGS[0::2]
 FALSE_WORDS = BOOL_SPELLINGS[1::2]
 
 
-class ArgError(ValueError):
+class ArgError(ArsError, ValueError):
     """A bad ``key=value`` argument; the message names the key, the value and what is accepted."""
 
 

@@ -15,11 +15,13 @@ from typing import Any
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, OmegaConf
 
+from ars.common.errors import ArsError
+
 REPO_ROOT = Path(__file__).resolve().parents[2]
 STAGES = ("curate", "train", "evaluate")
 
 
-class ConfigError(ValueError):
+class ConfigError(ArsError, ValueError):
     """A bad config value; the message names the key and what is accepted."""
 
 

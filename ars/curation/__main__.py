@@ -14,7 +14,8 @@ from pathlib import Path
 
 from ars.common import atomic
 from ars.common.cli_args import Arg, parse_or_exit
-from ars.curation.rule_config import RULES, RuleConfig, RuleError
+from ars.common.errors import ArsError
+from ars.curation.rule_config import RULES, RuleConfig
 from ars.curation.rules import select
 from ars.data import progress_table
 from ars.data.curve import CurveError
@@ -41,7 +42,8 @@ USAGE = (
 )
 
 
-def main(argv: list[str]) -> int:
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
     a = parse_or_exit(argv, SPEC, USAGE)
     try:
         rule = RuleConfig(
@@ -65,7 +67,7 @@ def main(argv: list[str]) -> int:
         if a["scale"]:
             scale = a["scale"]
         sel = select(progress_table.to_curves(df, scale), rule)
-    except (RuleError, CurveError, FileNotFoundError) as e:
+    except ArsError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     out = Path(a["out"])
@@ -80,4 +82,4 @@ def main(argv: list[str]) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    sys.exit(main())

@@ -14,6 +14,8 @@ from typing import Any
 
 import numpy as np
 
+from ars.common.errors import ArsError
+
 SCALE = 1000  # progress points, as in the ARS harness
 
 
@@ -33,7 +35,7 @@ class Segment:
         }
 
 
-class CorrectionError(ValueError):
+class CorrectionError(ArsError, ValueError):
     """A correction that cannot be stored; the message is the reason shown to the reviewer."""
 
 

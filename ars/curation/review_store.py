@@ -22,6 +22,8 @@ from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 
+from ars.common.errors import ArsError
+
 SCHEMA_VERSION = 1
 KINDS = ("accept", "exclude", "correct")
 
@@ -46,7 +48,7 @@ CREATE TRIGGER IF NOT EXISTS decisions_no_delete BEFORE DELETE ON decisions
 """
 
 
-class ReviewStoreError(ValueError):
+class ReviewStoreError(ArsError, ValueError):
     """A review store that cannot be used here (another dataset, another schema, not a review store)."""
 
 

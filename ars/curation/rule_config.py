@@ -6,10 +6,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-RULES = ("none", "success_only", "zero", "stage", "random_keep")
+from ars.common.errors import ArsError
+from ars.common.registry import Registry
+
+# name -> rule(pool, config, scale) -> RuleOutcome (ars.curation.rules); a plugin registers its own here
+RULES: Registry = Registry("selection rule", "curation.rule")
+for _name in ("none", "success_only", "zero", "stage", "random_keep"):
+    RULES.register(_name, lazy=f"ars.curation.rules:{_name}_rule")
 
 
-class RuleError(ValueError):
+class RuleError(ArsError, ValueError):
     """Invalid rule settings; the message names the key and what is accepted."""
 
 
@@ -40,7 +46,7 @@ class RuleConfig:
 
     def __post_init__(self) -> None:
         if self.name not in RULES:
-            raise RuleError(f"rule={self.name!r} is unknown; known rules: {', '.join(RULES)}")
+            raise RuleError(f"rule={self.name!r} is unknown; known rules: {', '.join(RULES.names())}")
         if not isinstance(self.horizon, int) or isinstance(self.horizon, bool) or self.horizon < 1:
             raise RuleError(f"horizon must be an integer >= 1, got {self.horizon!r}")
         if not isinstance(self.bins, int) or isinstance(self.bins, bool) or self.bins < 1:

@@ -17,11 +17,48 @@ import pandas as pd
 from ars.curation.candidates import zero_kept
 from ars.curation.chunk_pool import ChunkPool, demo_pool, rollout_pool
 from ars.curation.random_keep import random_kept, random_report
-from ars.curation.rule_config import RuleConfig, RuleError
+from ars.curation.rule_config import RULES, RuleConfig, RuleError
 from ars.curation.stage_bins import stage_kept
 from ars.data.curve import Curve
 
 SELECTION_COLUMNS = ["episode_index", "frame_index", "progress", "delta", "kept", "source"]
+
+
+@dataclass
+class RuleOutcome:
+    """What a rule decided: I_t per candidate chunk (N,) bool, and its report entries (stage bins,
+    random subset) for the summary."""
+
+    kept: np.ndarray
+    bins: dict | None = None
+    random: dict | None = None
+
+
+def none_rule(roll: ChunkPool, rule: RuleConfig, scale: int | None) -> RuleOutcome:
+    """Keep every candidate (vanilla BC)."""
+    return RuleOutcome(np.ones(len(roll), dtype=bool))
+
+
+def zero_rule(roll: ChunkPool, rule: RuleConfig, scale: int | None) -> RuleOutcome:
+    """Keep the chunks whose progress rises (Δ_t > 0, `eq:progress-chunk-weight`)."""
+    return RuleOutcome(zero_kept(roll.d))
+
+
+def random_keep_rule(roll: ChunkPool, rule: RuleConfig, scale: int | None) -> RuleOutcome:
+    """Keep a seeded uniform subset (the control of ``random_keep``)."""
+    kept, report = random_kept(roll.d, rule)
+    return RuleOutcome(kept, random=report)
+
+
+def success_only_rule(roll: ChunkPool, rule: RuleConfig, scale: int | None) -> RuleOutcome:
+    """Keep every chunk of the successful rollouts."""
+    return RuleOutcome(_success_kept(roll))
+
+
+def stage_rule(roll: ChunkPool, rule: RuleConfig, scale: int | None) -> RuleOutcome:
+    """Keep the top α of each of B progress bins (the real-robot protocol, `sec:realrobot`)."""
+    kept, bins = stage_kept(roll, rule, scale)
+    return RuleOutcome(kept, bins=bins)
 
 
 @dataclass
@@ -71,16 +108,10 @@ def select(
     bins_report = None
     report_random = random_report(rule, None)
     if len(roll):
-        if rule.name == "none":
-            kept[:] = True
-        elif rule.name == "zero":
-            kept = zero_kept(roll.d)
-        elif rule.name == "random_keep":
-            kept, report_random = random_kept(roll.d, rule)
-        elif rule.name == "success_only":
-            kept = _success_kept(roll)
-        else:
-            kept, bins_report = stage_kept(roll, rule, scale)
+        outcome = RULES.get(rule.name)(roll, rule, scale)
+        kept, bins_report = outcome.kept, outcome.bins
+        if outcome.random is not None:
+            report_random = outcome.random
     demo = demo_pool(demos, demo_episodes or [], rule.horizon, rule.include_tail)
     summary = _summary(
         roll,

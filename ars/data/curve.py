@@ -7,12 +7,14 @@ Frames are original indices 0..T of the episode.
 
 from __future__ import annotations
 
+from ars.common.errors import ArsError
+
 from dataclasses import dataclass
 
 import numpy as np
 
 
-class CurveError(ValueError):
+class CurveError(ArsError, ValueError):
     """A progress curve that cannot be used; the message names the episode and the problem."""
 
 

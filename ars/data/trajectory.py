@@ -6,13 +6,15 @@ ARS core never imports torch or lerobot. Frames are original indices 0..T (T = n
 
 from __future__ import annotations
 
+from ars.common.errors import ArsError
+
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
 
-class TrajectoryError(ValueError):
+class TrajectoryError(ArsError, ValueError):
     """An episode that cannot be used as given; the message names the dataset and episode."""
 
 

@@ -12,6 +12,8 @@ its own ``from_timestamp``. A decoded frame matches a timestamp when it lies wit
 
 from __future__ import annotations
 
+from ars.common.errors import ArsError
+
 import bisect
 import math
 from collections.abc import Iterator, Sequence
@@ -20,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 
-class MissingFrameError(RuntimeError):
+class MissingFrameError(ArsError, RuntimeError):
     """No frame of the video lies within half a frame of a requested timestamp."""
 
 

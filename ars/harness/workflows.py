@@ -12,6 +12,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ars.common.errors import ArsError
+
 
 @dataclass(frozen=True)
 class Workflow:
@@ -42,7 +44,7 @@ WORKFLOWS: dict[str, Workflow] = {
 }
 
 
-class UnknownWorkflow(ValueError):
+class UnknownWorkflow(ArsError, ValueError):
     pass
 
 

@@ -23,7 +23,8 @@ SPEC = {
 USAGE = "python -m ars.metrics predictions=FILE.parquet out=DIR"
 
 
-def main(argv: list[str]) -> int:
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
     a = parse_or_exit(argv, SPEC, USAGE)
     try:
         metrics = evaluate(table.load(Path(a["predictions"])))
@@ -38,4 +39,4 @@ def main(argv: list[str]) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    sys.exit(main())

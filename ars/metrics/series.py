@@ -11,11 +11,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ars.common.errors import ArsError
+
 # progress and points / scale must agree this closely (float32 storage of points / 1000 is ~6e-8 off).
 CONSISTENCY_ATOL = 1e-6
 
 
-class MetricsInputError(ValueError):
+class MetricsInputError(ArsError, ValueError):
     """Predictions the metrics cannot use; the message names the series or column and the fix."""
 
 

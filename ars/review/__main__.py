@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 from ars.common.cli_args import Arg, ArgError, parse
+from ars.common.errors import ArsError
 
 SPEC = {
     "run": Arg(str, help="a run directory with curate/ (python train.py)"),
@@ -42,9 +43,8 @@ def open_review(run: Path, db: str = "", compare: str = "") -> tuple:
     return data, store
 
 
-def main(argv: list[str]) -> int:
-    from ars.curation.review_store import ReviewStoreError
-    from ars.review.run_data import RunDataError
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
 
     try:
         a = parse(argv, SPEC)
@@ -54,7 +54,7 @@ def main(argv: list[str]) -> int:
                 "needs it), or bind host=127.0.0.1"
             )
         data, store = open_review(Path(a["run"]), a["db"], a["compare"])
-    except (ArgError, RunDataError, ReviewStoreError, FileNotFoundError) as e:
+    except ArsError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     import uvicorn
@@ -72,4 +72,4 @@ def main(argv: list[str]) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    sys.exit(main())

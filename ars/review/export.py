@@ -12,7 +12,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ars.common.cli_args import Arg, ArgError, parse
+from ars.common.cli_args import Arg, parse
+from ars.common.errors import ArsError
 
 SPEC = {
     "run": Arg(str, help="a curated run directory"),
@@ -37,16 +38,15 @@ def reviewed_curves(data, store) -> object:
     return pd.DataFrame(rows, columns=cols)
 
 
-def main(argv: list[str]) -> int:
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
     from ars.common import atomic
-    from ars.curation.review_store import ReviewStoreError
     from ars.review.__main__ import open_review
-    from ars.review.run_data import RunDataError
 
     try:
         a = parse(argv, SPEC)
         data, store = open_review(Path(a["run"]), a["db"])
-    except (ArgError, RunDataError, ReviewStoreError, FileNotFoundError) as e:
+    except ArsError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     table = reviewed_curves(data, store)
@@ -57,4 +57,4 @@ def main(argv: list[str]) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    sys.exit(main())

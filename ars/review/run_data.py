@@ -16,10 +16,11 @@ from typing import Any
 
 import numpy as np
 
+from ars.common.errors import ArsError
 from ars.curation.corrections import as_points
 
 
-class RunDataError(ValueError):
+class RunDataError(ArsError, ValueError):
     """A run directory the review page cannot show (named, with what to run first)."""
 
 

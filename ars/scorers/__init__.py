@@ -10,63 +10,45 @@ VLM, for offline runs) live here too. May import ``ars.common``, ``ars.data``, `
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any
 
+from ars.common.errors import ArsError
+from ars.common.registry import Registry, UnknownName
 from ars.scorers.base import Scorer
 from ars.scorers.privileged import PrivilegedScorer
 
 
-def _ars(**params: Any) -> Scorer:
-    from ars.scorers.ars import ArsScorer
-
-    return ArsScorer(**params)
+class UnknownScorer(UnknownName):
+    """A ``curation.scorer.name`` no scorer is registered under; the message lists the known ones."""
 
 
-def _gvl(**params: Any) -> Scorer:
-    from ars.scorers.gvl import GvlScorer
-
-    return GvlScorer(**params)
-
-
-def _topreward(**params: Any) -> Scorer:
-    from ars.scorers.topreward import TopRewardScorer
-
-    return TopRewardScorer(**params)
-
-
-def _external(**params: Any) -> Scorer:
-    from ars.scorers.external import ExternalScorer
-
-    return ExternalScorer(**params)
-
-
-# VLM-backed scorers are imported on first use (the client pulls in openai).
-SCORERS: dict[str, Callable[..., Scorer]] = {
-    "privileged": PrivilegedScorer,
-    "ars": _ars,
-    "gvl": _gvl,  # GVL-style single prompt (app:gvl-single-prompt)
-    "topreward": _topreward,  # log P("True") per video prefix
-    "external": _external,  # curves of other reward models from a file (app:output-normalization)
-}
-
-
-class UnknownScorer(KeyError):
-    def __str__(self) -> str:
-        return str(self.args[0])
-
-
-class ScorerParamsError(ValueError):
+class ScorerParamsError(ArsError, ValueError):
     """Bad ``curation.scorer.params``; the message names the scorer and what it accepts."""
 
 
+# Tag "vlm": the scorer queries the endpoint of the top-level ``vlm`` group (its client is imported on
+# first use: it pulls in openai).
+SCORERS: Registry[Any] = Registry("scorer", "curation.scorer.name", error=UnknownScorer)
+SCORERS.register("privileged", PrivilegedScorer)  # simulator-state progress (app:privileged-progress)
+SCORERS.register("ars", lazy="ars.scorers.ars:ArsScorer", tags=("vlm",))
+SCORERS.register("gvl", lazy="ars.scorers.gvl:GvlScorer", tags=("vlm",))  # GVL-style single prompt
+SCORERS.register("topreward", lazy="ars.scorers.topreward:TopRewardScorer", tags=("vlm",))  # log P("True")
+# curves of other reward models from a file (app:output-normalization)
+SCORERS.register("external", lazy="ars.scorers.external:ExternalScorer")
+
+
+def vlm_scorers() -> tuple[str, ...]:
+    """The scorers that query the top-level ``vlm`` endpoint (the registry's ``vlm`` tag)."""
+    return SCORERS.names(tag="vlm")
+
+
 def make_scorer(name: str, **params: Any) -> Scorer:
-    if name not in SCORERS:
-        raise UnknownScorer(f"unknown scorer {name!r}; known scorers: {', '.join(sorted(SCORERS))}")
+    """The scorer registered as ``name``, built with ``params`` (``curation.scorer.params``)."""
+    factory = SCORERS.get(name)
     try:
-        return SCORERS[name](**params)
+        return factory(**params)
     except (TypeError, ValueError) as e:
         raise ScorerParamsError(f"curation.scorer.params for scorer {name!r}: {e}") from None
 
 
-__all__ = ["SCORERS", "Scorer", "ScorerParamsError", "UnknownScorer", "make_scorer"]
+__all__ = ["SCORERS", "Scorer", "ScorerParamsError", "UnknownScorer", "make_scorer", "vlm_scorers"]

@@ -16,12 +16,13 @@ from typing import Any
 
 import numpy as np
 
+from ars.common.errors import ArsError
 from ars.scorers import baseline_prompts as bp
 
 ORDERS = tuple(bp.GVL_ORDER)
 
 
-class GvlParseError(ValueError):
+class GvlParseError(ArsError, ValueError):
     """The reply does not give a usable percentage for every shown frame; the message says what is off."""
 
 

@@ -10,12 +10,13 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from ars.common.errors import ArsError
 from ars.common.yaml_file import read_yaml
 
 LAYOUT = "a mapping from the exact instruction to a hint or a list of hints (ars/scorers/task_hints.py)"
 
 
-class HintsError(ValueError):
+class HintsError(ArsError, ValueError):
     """A missing or malformed hints file; the message names the file, the entry and the fix."""
 
 

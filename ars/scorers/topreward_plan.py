@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from ars.common.errors import ArsError
 from ars.harness.evidence import sample_frames
 from ars.metrics.normalization import TOPREWARD_FLOOR, normalize
 from ars.scorers import baseline_prompts as bp
@@ -36,7 +37,7 @@ ANSWER = "True"
 NORMALIZATIONS = {"linear": "topreward_linear", "prob": "topreward_prob"}  # name -> ars.metrics convention
 
 
-class LogprobsMissing(ValueError):
+class LogprobsMissing(ArsError, ValueError):
     """A reply without the log-probs the method reads; the message says what the server must support."""
 
 
@@ -91,7 +92,7 @@ class TrueLogprob:
     bound: float | None = None
 
 
-class AnswerNotFirst(ValueError):
+class AnswerNotFirst(ArsError, ValueError):
     """The reply did not start with the answer token (a thinking block came first)."""
 
 

@@ -5,8 +5,10 @@
 
 from __future__ import annotations
 
+from ars.common.errors import ArsError
 
-class ScoringError(RuntimeError):
+
+class ScoringError(ArsError, RuntimeError):
     """A scoring run that cannot go on; finished episodes are in the score cache."""
 
 

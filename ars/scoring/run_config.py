@@ -16,19 +16,26 @@ from typing import Any
 from omegaconf import OmegaConf
 
 from ars.common.config import ConfigError, check_choice, validate_run
+from ars.common.errors import MissingInput
 from ars.common.ray_cluster import validate_ray
 from ars.data.dataset_info import info_features
 from ars.data.lerobot_io import OUTCOME_KINDS, SOURCES, DatasetSpec, EpisodeCatalog, OutcomeSpec
 
-VLM_SCORERS = ("ars", "gvl", "topreward")  # scorers that query the endpoint of the top-level ``vlm`` group
 BUILD_KINDS = ("none", "maniskill_demo", "maniskill_benchmark")
 EXECUTORS = ("local", "ray")
 _NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
 
 
+def uses_vlm(scorer: str) -> bool:
+    """Whether scorer ``scorer`` queries the endpoint of the top-level ``vlm`` group (its registry tag)."""
+    from ars.scorers import SCORERS
+
+    return scorer in SCORERS and SCORERS.has_tag(scorer, "vlm")
+
+
 def frames_needed(cfg: Any) -> bool:
     """Whether the chosen scorer reads the camera (the VLM scorers do; state and file scorers do not)."""
-    return cfg.curation.scorer.name in VLM_SCORERS
+    return uses_vlm(cfg.curation.scorer.name)
 
 
 def scorer_params(cfg: Any, references: Path | None = None) -> dict[str, Any]:
@@ -38,7 +45,7 @@ def scorer_params(cfg: Any, references: Path | None = None) -> dict[str, Any]:
     params = OmegaConf.to_container(cfg.curation.scorer.params, resolve=True)
     if params.get("references") == "from_demos":
         params["references"] = None if references is None else str(references)
-    if cfg.curation.scorer.name in VLM_SCORERS:
+    if uses_vlm(cfg.curation.scorer.name):
         params["vlm"] = OmegaConf.to_container(cfg.vlm, resolve=True) if cfg.get("vlm") else None
     return params
 
@@ -91,7 +98,7 @@ def require_built(cfg: Any) -> None:
             f"experts={b.n_demos} seed={b.seed}` (`make demo` and `make benchmark` do)"
         )
     what = "other settings" if manifest.is_file() else "no manifest.json"
-    raise FileNotFoundError(f"no {b.kind} data at {b.out} ({what}): generate it first with {how}")
+    raise MissingInput(f"no {b.kind} data at {b.out} ({what}): generate it first with {how}")
 
 
 def _same_build(b: Any, manifest: Path) -> bool:
@@ -117,51 +124,6 @@ def batch_settings(cfg: Any, concurrency: int | None = None) -> Any:
         lease_ttl_s=c.lease_ttl_s,
         progress=cfg.progress_bars,
     )
-
-
-def score_configured(cfg: Any, keys: list, open_episode: Any, scorer: Any, cache: Any) -> dict:
-    """Score ``keys`` as ``cfg.curation`` says: the quick endpoint check first (when anything is left to
-    score and ``curation.endpoint_check=quick``), then ``ars.scoring.batch`` in this process or, with
-    ``curation.executor=ray``, on Ray actors (``ars.scoring.ray_executor``). The curate stage and the
-    benchmarks share it. Raises ``EndpointCheckFailed`` / ``ScoringStopped`` (``ars.scoring.errors``)."""
-    from ars.scoring.batch import ascore_episodes, is_final
-
-    settings = batch_settings(cfg)
-    trajs = {k: open_episode(k) for k in keys}
-    left = [k for k in keys if (c := cache.get(trajs[k])) is None or not is_final(c, settings)]
-    if left and cfg.curation.endpoint_check == "quick":
-        check_endpoints(scorer)
-    if cfg.curation.executor == "ray" and left:
-        from ars.scoring.ray_executor import score_on_ray
-
-        return score_on_ray(cfg, keys, left, trajs, scorer, cache)
-    import asyncio
-
-    return asyncio.run(ascore_episodes(keys, trajs, scorer, cache, settings))
-
-
-def check_endpoints(scorer: Any) -> None:
-    """The quick check (``ars.vlm.preflight.quick_checks``) of every endpoint of ``scorer`` (none for
-    scorers without ``endpoints``), at once; raises ``EndpointCheckFailed`` naming each failure and fix."""
-    import asyncio
-
-    from ars.scoring.errors import EndpointCheckFailed
-    from ars.vlm.preflight import quick_checks
-
-    endpoints = getattr(scorer, "endpoints", None)
-    if endpoints is None:
-        return
-    key = repr(endpoints.configs)
-    if key in _CHECKED:  # train.py checks before its data step; the curate stage need not ask again
-        return
-    checks = asyncio.run(quick_checks(endpoints.configs))
-    problems = [f"{c.detail}" + (f" -> {c.fix}" if c.fix else "") for c in checks if c.status == "FAIL"]
-    if problems:
-        raise EndpointCheckFailed(problems)
-    _CHECKED.add(key)
-
-
-_CHECKED: set[str] = set()  # endpoint settings that passed the quick check in this process
 
 
 def validate(cfg: Any) -> None:

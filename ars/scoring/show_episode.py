@@ -9,9 +9,10 @@ from pathlib import Path
 from typing import Any
 
 from ars.common.config import ConfigError
+from ars.common.errors import ArsError
 
 
-class NotScored(ValueError):
+class NotScored(ArsError, ValueError):
     """The episode has no usable score under these settings; the message says what to run."""
 
 

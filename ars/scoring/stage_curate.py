@@ -25,7 +25,8 @@ from ars.reports import plots
 from ars.reports.usage_summary import usage_markdown, usage_table
 from ars.scorers import make_scorer
 from ars.scoring import demo_references
-from ars.scoring.run_config import VLM_SCORERS, open_catalog, rule_config, score_configured, scorer_params
+from ars.scoring.executor import score_configured
+from ars.scoring.run_config import open_catalog, rule_config, scorer_params, uses_vlm
 from ars.scoring.score_cache import ScoreCache
 
 log = logging.getLogger(__name__)
@@ -46,7 +47,7 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
         keys = [k for k in keys if k.local_index < cfg.dataset.max_episodes]
     trajs = {k: catalog.open(k) for k in keys}  # validates every episode up front, names the bad one
     to_score = [k for k in keys if c.score_demos or trajs[k].source == "rollout"]
-    if c.scorer.name in VLM_SCORERS:  # only the datasets it scores need video (demos may have none)
+    if uses_vlm(c.scorer.name):  # only the datasets it scores need video (demos may have none)
         catalog.require_frames({k.dataset for k in to_score})
 
     review = _open_review(cfg) if c.review else None

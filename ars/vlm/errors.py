@@ -5,6 +5,8 @@
 
 from __future__ import annotations
 
+from ars.common.errors import ArsError
+
 # Substrings of a server's error message (lower-cased) -> the change that usually fixes it. Data, not
 # code paths: add a row when a new server phrasing shows up.
 _HINTS: tuple[tuple[str, str], ...] = (
@@ -26,11 +28,11 @@ _STATUS_HINTS: dict[int, str] = {
 }
 
 
-class VLMError(RuntimeError):
+class VLMError(ArsError, RuntimeError):
     """Any failure of a VLM query."""
 
 
-class VLMConfigError(ValueError):
+class VLMConfigError(ArsError, ValueError):
     """A bad VLM config value; the message names the field and the accepted values."""
 
 

@@ -18,6 +18,7 @@ import sys
 from pathlib import Path
 
 from ars.common.cli_args import Arg, parse_or_exit
+from ars.common.errors import ArsError
 from real_robot.commands.common import (
     DB_ARG,
     LIMITS,
@@ -30,10 +31,10 @@ from real_robot.commands.common import (
 )
 from real_robot.console import Console
 from real_robot.engine import display, is_url
-from real_robot.records import RecordError, SessionSpec
+from real_robot.records import SessionSpec
 from real_robot.session_loop import LoopSettings, OperatorLoop
 from real_robot.store import TrialStore
-from real_robot.telemetry import LimitsError, TelemetryFormatError, load_limits, open_feed
+from real_robot.telemetry import load_limits, open_feed
 from real_robot.trial_queue import PlanQueue, SessionQueue
 
 LOOP_ARGS = {
@@ -264,7 +265,7 @@ def main(argv: list[str]) -> int:
         return fail(f"session takes one of: {', '.join(COMMANDS)} (got {got})\nusage: {USAGE['start']}")
     try:
         return COMMANDS[argv[0]](argv[1:])
-    except (StoreError, RecordError, LimitsError, TelemetryFormatError) as e:
+    except ArsError as e:
         return fail(str(e))
 
 

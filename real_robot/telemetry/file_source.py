@@ -14,10 +14,11 @@ import time
 from collections.abc import Iterator
 from pathlib import Path
 
+from ars.common.errors import ArsError
 from real_robot.telemetry.sample import TelemetrySample
 
 
-class TelemetryFormatError(ValueError):
+class TelemetryFormatError(ArsError, ValueError):
     """A bad telemetry source or sample; the message names the argument, file or line and the fix."""
 
 

@@ -13,10 +13,11 @@ from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from typing import Any
 
+from ars.common.errors import ArsError
 from real_robot.telemetry.sample import TelemetrySample
 
 
-class LimitsError(ValueError):
+class LimitsError(ArsError, ValueError):
     """Bad telemetry limits; the message names the file or key, the value and what is accepted."""
 
 

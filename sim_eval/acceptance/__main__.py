@@ -49,7 +49,8 @@ def run(cfg, settings, groups: list[str], echo=print) -> list:
     return done
 
 
-def main(argv: list[str]) -> int:
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
     from sim_eval.acceptance import report, steps
 
     own, overrides = split_own(argv, tuple(OWN))
@@ -72,16 +73,17 @@ def main(argv: list[str]) -> int:
     from hydra.errors import HydraException
     from omegaconf import OmegaConf
 
-    from ars.common.config import ConfigError, compose
+    from ars.common.config import compose
+    from ars.common.errors import ArsError
 
     out = Path(a["out"]).resolve()
     try:
         cfg = compose([*overrides, f"run_dir={out / 'run'}", "progress_bars=false"])
         OmegaConf.set_struct(cfg, False)
-        from train import validate
+        from sim_eval.pipeline import validate
 
         validate(cfg)
-    except (HydraException, ConfigError) as e:
+    except (HydraException, ArsError) as e:
         print(f"error: {e} (other keys are train.py overrides)", file=sys.stderr)
         return 2
     settings = steps.Settings(
@@ -102,4 +104,4 @@ def main(argv: list[str]) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    sys.exit(main())

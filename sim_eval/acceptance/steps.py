@@ -145,10 +145,10 @@ def free_disk(cfg: Any, s: Settings, st: State) -> dict:
 
 
 def _vlm(cfg: Any) -> Any:
-    from ars.scoring.run_config import VLM_SCORERS
+    from ars.scoring.run_config import uses_vlm
     from ars.vlm.config import VLMConfig
 
-    if cfg.curation.scorer.name not in VLM_SCORERS:
+    if not uses_vlm(cfg.curation.scorer.name):
         raise Skipped(
             f"curation={cfg.curation.name} queries no VLM", "give curation=ars_ref vlm=<your endpoint>"
         )
@@ -186,7 +186,8 @@ def preflight(cfg: Any, s: Settings, st: State) -> dict:
 
 def ars_episodes(cfg: Any, s: Settings, st: State) -> dict:
     from ars.scorers import make_scorer
-    from ars.scoring.run_config import open_catalog, score_configured, scorer_params
+    from ars.scoring.executor import score_configured
+    from ars.scoring.run_config import open_catalog, scorer_params
     from ars.scoring.score_cache import ScoreCache
 
     _vlm(cfg)

@@ -8,10 +8,12 @@ import os
 import sysconfig
 from pathlib import Path
 
+from ars.common.errors import ArsError
+
 CONFIG_DIR = Path(os.environ.get("ARS_LIBERO_CONFIG_DIR", Path.home() / ".cache" / "ars-learn" / "libero"))
 
 
-class LiberoUnavailable(RuntimeError):
+class LiberoUnavailable(ArsError, RuntimeError):
     pass
 
 

@@ -20,11 +20,12 @@ from pathlib import Path
 import numpy as np
 
 from ars.common import atomic
+from ars.common.errors import ArsError
 
 BANK_CODES = {"dev": 4, "test": 5}  # data generation uses 1 (demo), 2 (rollout); eval_seed uses 3
 
 
-class BankError(ValueError):
+class BankError(ArsError, ValueError):
     """A missing, malformed or mismatched bank; the message names the file and the fix."""
 
 

@@ -16,9 +16,10 @@ from pathlib import Path
 from typing import Any
 
 from ars.common import atomic
+from ars.common.errors import ArsError
 
 
-class ResultsError(ValueError):
+class ResultsError(ArsError, ValueError):
     """A results folder holding results made with other settings; nothing is overwritten."""
 
 

@@ -24,6 +24,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ars.common.errors import ArsError
 from sim_eval.maniskill.ee_control import GRIPPER_CLOSED, GRIPPER_OPEN
 from sim_eval.maniskill.episode_config import EpisodeConfig
 from sim_eval.maniskill.faults import FaultPlan, _away, _misplace_offset, _push_segments, _toward
@@ -62,7 +63,7 @@ DEFAULT_WEIGHTS: dict[str, float] = {
 WAIT_UNTIL = (35, 65)
 
 
-class FaultMixError(ValueError):
+class FaultMixError(ArsError, ValueError):
     """Bad mix settings; the message names the scenario or weight."""
 
 

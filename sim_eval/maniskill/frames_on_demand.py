@@ -21,6 +21,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from ars.common import atomic
+from ars.common.errors import MissingInput
 from sim_eval.maniskill import benchmark_data as bd
 
 RENDER_VERSION = 1  # bump when what a rendered folder holds changes
@@ -34,7 +35,7 @@ def rendered_dir(out: Path, image_size: int) -> Path:
 def _source_manifest(out: Path) -> dict:
     path = Path(out) / bd.MANIFEST
     if not path.is_file():
-        raise FileNotFoundError(f"no benchmark data at {out} (no {bd.MANIFEST}): generate it first")
+        raise MissingInput(f"no benchmark data at {out} (no {bd.MANIFEST}): generate it first")
     return json.loads(path.read_text())
 
 

@@ -27,6 +27,7 @@ import pandas as pd
 
 from ars.common import atomic
 from ars.common.cli_args import split_own
+from ars.common.errors import ArsError
 
 OWN_KEYS = ("scorer", "data", "out", "label", "size")
 USAGE = "python -m sim_eval.mismatch scorer=PRESET [vlm=...] [data=DIR] [out=DIR] [label=NAME] [size=N]"
@@ -120,7 +121,8 @@ def run(cfg: Any, data: Path, out: Path, label: str, size: int | None) -> dict:
     from ars.metrics import table as metrics_table
     from ars.metrics.report import evaluate
     from ars.scorers import make_scorer
-    from ars.scoring.run_config import score_configured, scorer_params
+    from ars.scoring.executor import score_configured
+    from ars.scoring.run_config import scorer_params
     from ars.scoring.score_cache import ScoreCache
     from sim_eval.mismatch.samples import Benchmark
 
@@ -174,11 +176,8 @@ def run(cfg: Any, data: Path, out: Path, label: str, size: int | None) -> dict:
 def main(argv: list[str] | None = None) -> int:
     from hydra.errors import HydraException
 
-    from ars.common.config import ConfigError, compose
+    from ars.common.config import compose
     from ars.metrics.report import format_table
-    from ars.metrics.series import MetricsInputError
-    from ars.scorers import ScorerParamsError, UnknownScorer
-    from sim_eval.mismatch.samples import BenchmarkError
 
     own, overrides = split_args(list(sys.argv[1:] if argv is None else argv))
     if "scorer" not in own:
@@ -207,14 +206,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         metrics = run(cfg, Path(own.get("data", "data/mismatch")), out, label, size)
-    except (
-        BenchmarkError,
-        ConfigError,
-        MetricsInputError,
-        UnknownScorer,
-        ScorerParamsError,
-        ValueError,
-    ) as e:
+    except ArsError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     print(format_table(metrics))

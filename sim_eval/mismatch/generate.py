@@ -27,6 +27,7 @@ import pandas as pd
 
 from ars.common import atomic
 from ars.common.cli_args import Arg, parse_or_exit
+from ars.common.errors import ArsError
 from ars.common.progress import progress_bar
 
 GENERATOR_VERSION = 1  # bump when the scene, expert, verification or recording change what is produced
@@ -34,7 +35,7 @@ REPO_ID = "ars_learn/semantic_mismatch"
 FPS = 10
 
 
-class GenerateError(ValueError):
+class GenerateError(ArsError, ValueError):
     pass
 
 

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from ars.common.errors import ArsError
 from ars.data.trajectory import EpisodeKey, Trajectory
 from sim_eval.maniskill.features import IMAGE_KEY
 
@@ -29,7 +30,7 @@ MISMATCH_VIEW = {
 }
 
 
-class BenchmarkError(ValueError):
+class BenchmarkError(ArsError, ValueError):
     pass
 
 

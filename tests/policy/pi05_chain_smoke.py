@@ -25,7 +25,7 @@ def main(out: Path) -> None:
     from ars.scoring import stage_curate
     from policy import stage_train
     from sim_eval import stage_evaluate
-    from train import validate
+    from sim_eval.pipeline import validate
 
     demos = make_dataset(out / "demos", [dict(n=14, task=TASK_A)], repo_id="test/demos")
     rolls = make_dataset(

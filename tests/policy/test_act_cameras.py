@@ -202,7 +202,7 @@ def test_the_train_stage_reads_every_camera_of_policy_act(foreign, chunks, tmp_p
     from lerobot.policies.act.configuration_act import ACTConfig
 
     from policy import stage_train
-    from train import validate
+    from sim_eval.pipeline import validate
 
     cfg = _config(foreign, tmp_path, [])
     validate(cfg)
@@ -217,7 +217,7 @@ def test_the_train_stage_reads_every_camera_of_policy_act(foreign, chunks, tmp_p
 @pytest.mark.parametrize("cameras", ["[]", "[a,a]", "{a: 1}"])
 def test_a_malformed_camera_setting_is_a_config_error(foreign, tmp_path, cameras):
     from ars.common.config import ConfigError
-    from train import validate
+    from sim_eval.pipeline import validate
 
     with pytest.raises(ConfigError, match="policy.cameras"):
         validate(_config(foreign, tmp_path, [f"policy.cameras={cameras}"]))

@@ -89,7 +89,7 @@ def _env() -> dict[str, str]:
 
 
 def test_the_readme_own_data_sequence_runs_in_the_order_written(tmp_path):
-    from train import validate
+    from sim_eval.pipeline import validate
 
     lab = tmp_path / "lab"
     variables = {

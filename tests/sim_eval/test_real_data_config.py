@@ -17,7 +17,7 @@ from hydra import compose, initialize_config_dir
 
 from ars.common.config import REPO_ROOT, ConfigError, register
 from sim_eval import feature_check
-from train import preflight, validate
+from sim_eval.pipeline import preflight, validate
 
 register()
 

@@ -12,7 +12,7 @@ def curate(tiny_data, root, *overrides):
 
     from ars.reports import run_report
     from ars.scoring import stage_curate
-    from train import validate
+    from sim_eval.pipeline import validate
 
     cfg = compose_config(
         [

@@ -77,7 +77,7 @@ def test_every_episode_ends_scored_or_failed_with_a_reason_under_the_fault_mix(
 
     from ars.common.config import compose
     from ars.scoring import stage_curate
-    from train import validate
+    from sim_eval.pipeline import validate
 
     monkeypatch.setenv("ARS_TEST_VLM_KEY", SECRET)
     faults = FaultMix(

@@ -31,7 +31,7 @@ def _cfg(url: str, data: Path, tmp_path: Path, *extra: str):
     from omegaconf import OmegaConf
 
     from ars.common.config import compose
-    from train import validate
+    from sim_eval.pipeline import validate
 
     cfg = compose(
         [
