@@ -6,6 +6,7 @@ Writes under ``<run_dir>/train/``: ``checkpoints/<step>/`` (LeRobot format), ``l
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -13,14 +14,48 @@ import pandas as pd
 from omegaconf import OmegaConf
 
 from ars.common import atomic
+from ars.common.config import CurateRef, DatasetCfg, PolicyCfg, TrainCfg
 from ars.common.errors import MissingInput
+from ars.common.stage_inputs import StageInputs
 from policy.build import build_policy, camera_args
 from policy.chunk_pools import ChunkPools, PoolError
 from policy.state_chunks import ENV_STATE, STATE, StateChunks, load_columns
 from policy.trainer import TrainSettings, train
 
 
-def selection_path(cfg: Any, run_dir: Path) -> Path:
+@dataclass(frozen=True)
+class TrainInputs(StageInputs):
+    """What the train stage reads: its group (``train``), the policy to build (``policy``), the episodes the
+    chunks come from (``dataset``), where the selection is (``curate.from_run``), and named shared keys:
+    ``horizon`` (H, ``curation.horizon``: the chunk curation judged), ``ratio`` (the demo:rollout draws, a
+    preset's ``curation.train_ratio`` when it defines its own pools, else ``train.ratio``), ``seed``,
+    ``progress_bars``."""
+
+    train: TrainCfg
+    policy: PolicyCfg
+    dataset: DatasetCfg
+    curate: CurateRef
+    horizon: int
+    ratio: dict[str, float]
+    seed: int
+    progress_bars: bool
+
+    @classmethod
+    def of(cls, cfg: Any) -> TrainInputs:
+        ratio = cfg.curation.get("train_ratio") or cfg.train.ratio  # expert_only trains on its own pools
+        return cls(
+            cfg.train,
+            cfg.policy,
+            cfg.dataset,
+            cfg.curate,
+            int(cfg.curation.horizon),
+            {k: float(v) for k, v in ratio.items()},
+            int(cfg.seed),
+            bool(cfg.progress_bars),
+        )
+
+
+def selection_path(cfg: TrainInputs, run_dir: Path) -> Path:
     src = Path(cfg.curate.from_run) if cfg.curate.from_run else Path(run_dir)
     path = src / "curate" / "selection.parquet"
     if not path.is_file():
@@ -30,9 +65,9 @@ def selection_path(cfg: Any, run_dir: Path) -> Path:
     return path
 
 
-def _chunks(cfg: Any) -> tuple[Any, dict]:
+def _chunks(cfg: TrainInputs) -> tuple[Any, dict]:
     """The chunk sampler for the policy's inputs and the input/output dimensions."""
-    p, h = cfg.policy, cfg.curation.horizon
+    p, h = cfg.policy, cfg.horizon
     if p.inputs == "image":
         from policy.image_chunks import ImageChunks, cameras_for, dataset_features
 
@@ -50,6 +85,12 @@ def _chunks(cfg: Any) -> tuple[Any, dict]:
 
 
 def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
+    """Run the stage on a composed config (its :class:`TrainInputs`); returns the stage's report entry."""
+    return train_stage(TrainInputs.of(cfg), run_dir)
+
+
+def train_stage(cfg: TrainInputs, run_dir: Path) -> dict[str, Any]:
+    """Train on the kept chunks and write ``<run_dir>/train/``; returns the report entry."""
     out = Path(run_dir) / "train"
     selection = pd.read_parquet(selection_path(cfg, run_dir))
     pools = ChunkPools.from_selection(selection)
@@ -61,10 +102,9 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     import torch
 
     torch.manual_seed(cfg.seed)  # the same initial weights per seed, whichever method and process
-    built = build_policy(p.name, cfg.curation.horizon, dims, chunks.stats(), params)
+    built = build_policy(p.name, cfg.horizon, dims, chunks.stats(), params)
     t = cfg.train
-    # A method may define its own pools (expert_only trains on the expert pool alone).
-    ratio = {k: float(v) for k, v in (cfg.curation.get("train_ratio") or t.ratio).items()}
+    ratio = cfg.ratio
     for pool, w in ratio.items():
         if w > 0 and pools.sizes().get(pool, 0) == 0:
             raise PoolError(
@@ -83,7 +123,7 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     )
     summary = train(out, built, pools, chunks, settings)
     summary["policy"] = p.name
-    summary["horizon"] = cfg.curation.horizon
+    summary["horizon"] = cfg.horizon
     if not _is_main_process():
         return {**summary, "markdown": ""}
     summary["plot"] = _loss_plot(out)

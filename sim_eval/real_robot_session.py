@@ -17,6 +17,7 @@ from typing import Any
 
 from ars.common import atomic
 from ars.common.config import ConfigError
+from sim_eval.eval_inputs import EvalInputs
 from sim_eval.run_files import checkpoints_dir, finished_checkpoints
 
 FILE = "real_robot.json"
@@ -59,8 +60,9 @@ def _spec(config: str, ckpt: Path, step: int | None, seed: int, r: Any, label: s
     )
 
 
-def session_name(cfg: Any) -> str:
-    return cfg.eval.real_robot.session or f"{cfg.curation.name}_seed{cfg.seed}"
+def session_name(r: Any, method: str, seed: int) -> str:
+    """``eval.real_robot.session`` (``r.session``), or ``<curation.name>_seed<seed>``."""
+    return r.session or f"{method}_seed{seed}"
 
 
 def validate(cfg: Any) -> None:
@@ -69,7 +71,7 @@ def validate(cfg: Any) -> None:
 
     r = cfg.eval.real_robot
     try:
-        check_name("eval.real_robot.session", session_name(cfg))
+        check_name("eval.real_robot.session", session_name(r, cfg.curation.name, cfg.seed))
         if r.plan:
             check_name("eval.real_robot.plan", r.plan)
     except RecordError as e:
@@ -84,7 +86,7 @@ def validate(cfg: Any) -> None:
         )
 
 
-def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
+def run(cfg: EvalInputs, run_dir: Path) -> dict[str, Any]:
     """Create the session (and plan); returns the stage's report entry."""
     from real_robot.commands.common import db_target, open_store
     from real_robot.store import StoreError
@@ -93,10 +95,10 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     out = Path(run_dir) / "evaluate"
     out.mkdir(parents=True, exist_ok=True)
     ckpt, step = _last_checkpoint(checkpoints_dir(cfg, run_dir).parent.parent)
-    name = session_name(cfg)
+    name = session_name(r, cfg.method, cfg.seed)
     try:
         store = open_store(str(r.db), create=True)
-        _, created = store.create_session(_spec(name, ckpt, step, cfg.seed, r, label=cfg.curation.name))
+        _, created = store.create_session(_spec(name, ckpt, step, cfg.seed, r, label=cfg.method))
         plan = None
         base = None
         if r.baseline:

@@ -36,9 +36,10 @@ def _maniskill(cfg: Any) -> None:
 
 
 def _maniskill_inputs(cfg: Any) -> None:
+    from sim_eval.eval_inputs import EvalInputs
     from sim_eval.maniskill.stage import eval_states
 
-    eval_states(cfg)  # loads and checks eval.bank (BankError naming the file and the fix)
+    eval_states(EvalInputs.of(cfg))  # loads and checks eval.bank (BankError naming the file and the fix)
 
 
 def _libero(cfg: Any) -> None:
@@ -91,7 +92,11 @@ def check_inputs(cfg: Any) -> None:
 
 
 def run(cfg: Any, run_dir: Any) -> dict[str, Any]:
-    """The evaluate stage: the evaluator of ``cfg.eval.kind`` rolls out the run's checkpoints."""
+    """The evaluate stage on a composed config: the evaluator of ``eval.kind`` rolls out the run's
+    checkpoints, given the stage's :class:`~sim_eval.eval_inputs.EvalInputs`; returns the report entry."""
     import importlib
 
-    return importlib.import_module(EVAL_KINDS.get(cfg.eval.kind).module).run(cfg, run_dir)
+    from sim_eval.eval_inputs import EvalInputs
+
+    inputs = EvalInputs.of(cfg)
+    return importlib.import_module(EVAL_KINDS.get(inputs.eval.kind).module).run(inputs, run_dir)

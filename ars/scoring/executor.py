@@ -9,10 +9,11 @@ from __future__ import annotations
 
 from typing import Any
 
+from ars.scoring.curate_inputs import CurateInputs
 from ars.scoring.run_config import batch_settings
 
 
-def score_configured(cfg: Any, keys: list, open_episode: Any, scorer: Any, cache: Any) -> dict:
+def score_configured(cfg: CurateInputs, keys: list, open_episode: Any, scorer: Any, cache: Any) -> dict:
     """Score ``keys`` as ``cfg.curation`` says: the quick endpoint check first (when anything is left to
     score and ``curation.endpoint_check=quick``), then ``ars.scoring.batch`` in this process or, with
     ``curation.executor=ray``, on Ray actors (``ars.scoring.ray_executor``). The curate stage and the

@@ -27,6 +27,7 @@ from omegaconf import OmegaConf
 from ars.common.progress import progress_bar
 from ars.data.episode_score import EpisodeScore
 from ars.data.trajectory import EpisodeKey, Trajectory, TrajectoryError
+from ars.scoring.curate_inputs import CurateInputs
 from ars.scoring.errors import ScoringError, ScoringStopped
 
 log = logging.getLogger(__name__)
@@ -38,7 +39,7 @@ def shares(total: int, n: int) -> list[int]:
     return [max(1, total // n + (i < total % n)) for i in range(n)]
 
 
-def run_parts(cfg: Any) -> dict[str, Any]:
+def run_parts(cfg: CurateInputs) -> dict[str, Any]:
     """The resolved parts of the run config an actor needs (plain data, picklable)."""
     parts = {k: OmegaConf.to_container(cfg[k], resolve=True) for k in ("dataset", "curation", "paths")}
     parts["vlm"] = OmegaConf.to_container(cfg.vlm, resolve=True) if cfg.get("vlm") else None
@@ -96,7 +97,7 @@ class ScoringActor:
 
 
 def score_on_ray(
-    cfg: Any,
+    cfg: CurateInputs,
     keys: list[EpisodeKey],
     left: list[EpisodeKey],
     trajs: dict[EpisodeKey, Trajectory],

@@ -20,6 +20,7 @@ from ars.common.errors import MissingInput
 from ars.common.ray_cluster import validate_ray
 from ars.data.dataset_info import info_features
 from ars.data.lerobot_io import OUTCOME_KINDS, SOURCES, DatasetSpec, EpisodeCatalog, OutcomeSpec
+from ars.scoring.curate_inputs import CurateInputs
 
 BUILD_KINDS = ("none", "maniskill_demo", "maniskill_benchmark")
 EXECUTORS = ("local", "ray")
@@ -33,12 +34,12 @@ def uses_vlm(scorer: str) -> bool:
     return scorer in SCORERS and SCORERS.has_tag(scorer, "vlm")
 
 
-def frames_needed(cfg: Any) -> bool:
+def frames_needed(cfg: CurateInputs) -> bool:
     """Whether the chosen scorer reads the camera (the VLM scorers do; state and file scorers do not)."""
     return uses_vlm(cfg.curation.scorer.name)
 
 
-def scorer_params(cfg: Any, references: Path | None = None) -> dict[str, Any]:
+def scorer_params(cfg: CurateInputs, references: Path | None = None) -> dict[str, Any]:
     """``curation.scorer.params`` as a plain dict; VLM scorers also get the top-level ``vlm`` group.
     ``references=from_demos`` becomes ``references`` (the file ``ars.scoring.demo_references`` wrote for
     this run's data; None before the data is open, when only the other params are checked)."""
@@ -50,7 +51,7 @@ def scorer_params(cfg: Any, references: Path | None = None) -> dict[str, Any]:
     return params
 
 
-def rule_config(cfg: Any) -> Any:
+def rule_config(cfg: CurateInputs) -> Any:
     """The ``RuleConfig`` of ``cfg.curation`` (random_keep's seed defaults to the run's ``seed``); raises
     ``RuleError`` naming the key."""
     from ars.curation.rule_config import RuleConfig
@@ -69,7 +70,7 @@ def rule_config(cfg: Any) -> Any:
     )
 
 
-def open_catalog(cfg: Any) -> EpisodeCatalog:
+def open_catalog(cfg: CurateInputs) -> EpisodeCatalog:
     """The episodes of ``cfg.dataset`` (nothing is decoded until a trajectory is opened)."""
     require_built(cfg)
     d = cfg.dataset
@@ -78,7 +79,7 @@ def open_catalog(cfg: Any) -> EpisodeCatalog:
     return EpisodeCatalog(specs, d.camera, OutcomeSpec(o.kind, o.feature, o.table, o.column))
 
 
-def require_built(cfg: Any) -> None:
+def require_built(cfg: CurateInputs) -> None:
     """Raise FileNotFoundError with the command that builds the embedded data when a dataset the project
     generates (``dataset.build.kind``) is not there yet (no ``manifest.json``, which generators write last).
     ``train.py`` builds ``maniskill_demo`` itself before the curate stage; scoring only reads."""
@@ -111,7 +112,7 @@ def _same_build(b: Any, manifest: Path) -> bool:
     return all(params.get(k) == b[k] for k in keys)
 
 
-def batch_settings(cfg: Any, concurrency: int | None = None) -> Any:
+def batch_settings(cfg: CurateInputs, concurrency: int | None = None) -> Any:
     """The ``BatchSettings`` of ``cfg.curation`` (and ``cfg.progress_bars``)."""
     from ars.scoring.batch import BatchSettings
 

@@ -25,6 +25,7 @@ from ars.reports import plots
 from ars.reports.usage_summary import usage_markdown, usage_table
 from ars.scorers import make_scorer
 from ars.scoring import demo_references
+from ars.scoring.curate_inputs import CurateInputs
 from ars.scoring.executor import score_configured
 from ars.scoring.run_config import open_catalog, rule_config, scorer_params, uses_vlm
 from ars.scoring.score_cache import ScoreCache
@@ -34,7 +35,12 @@ OUTPUTS = ("progress.parquet", "scores.jsonl", "selection.parquet", "summary.jso
 
 
 def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
-    """Run the stage; returns the stage's report entry (summary fields + ``markdown``)."""
+    """Run the stage on a composed config (its :class:`CurateInputs`); returns the stage's report entry."""
+    return curate(CurateInputs.of(cfg), run_dir)
+
+
+def curate(cfg: CurateInputs, run_dir: Path) -> dict[str, Any]:
+    """Score, select and write ``<run_dir>/curate/``; returns the report entry (summary + ``markdown``)."""
     out = Path(run_dir) / "curate"
     out.mkdir(parents=True, exist_ok=True)
     for name in OUTPUTS:  # a rerun into the same run directory must not leave an older run's files
@@ -183,7 +189,7 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     return {**summary, "markdown": _markdown(summary, out)}
 
 
-def _open_review(cfg: Any) -> dict:
+def _open_review(cfg: CurateInputs) -> dict:
     """``curation.review``'s store: its path, revision and the decisions in force."""
     from ars.curation.review_store import ReviewStore, ReviewStoreError, dataset_identity
 

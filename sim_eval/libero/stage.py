@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from sim_eval.checkpoint_results import best_checkpoint
+from sim_eval.eval_inputs import EvalInputs
 from sim_eval.run_files import (
     checkpoint_steps,
     checkpoints_dir,
@@ -28,7 +29,7 @@ from sim_eval.run_files import (
 )
 
 
-def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
+def run(cfg: EvalInputs, run_dir: Path) -> dict[str, Any]:
     from sim_eval.aggregate import plot
     from sim_eval.libero.checkpoint_eval import CheckpointEval, Settings, evaluate_local
     from sim_eval.libero.evaluate import parse_tasks
@@ -40,7 +41,7 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
     prepare()
     ckdir = checkpoints_dir(cfg, run_dir)
     found = finished_checkpoints(ckdir)
-    method, seed = str(cfg.curation.name), int(cfg.seed)
+    method, seed = str(cfg.method), int(cfg.seed)
     out = Path(run_dir) / "evaluate"
     results_root = Path(lib.results) if lib.results else out / "libero"
     where = results_root / method / f"seed_{seed}"

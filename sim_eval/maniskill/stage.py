@@ -17,6 +17,7 @@ from typing import Any
 from ars.common import atomic
 from ars.common.progress import progress_bar
 from sim_eval.checkpoint_results import best_checkpoint, summarize
+from sim_eval.eval_inputs import EvalInputs
 from sim_eval.run_files import checkpoints_dir, curated_dir, retained_ratio
 
 
@@ -36,7 +37,7 @@ class _Pending:
         return f"step {self.step}"
 
 
-def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
+def run(cfg: EvalInputs, run_dir: Path) -> dict[str, Any]:
     from sim_eval.maniskill.checkpoint_eval import (
         check_results_folder,
         collect_episodes,
@@ -91,7 +92,7 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
         atomic.write_json(p.path, result)
         if p.layout is not None:
             check_results_folder(p.layout, settings)
-            method = cfg.curation.name
+            method = cfg.method
             write_result(
                 p.layout,
                 layout_result(method, cfg.seed, p.step, episodes, settings, {**extra, "timing": timing}),
@@ -135,7 +136,7 @@ def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
 
 
 def _evaluate_local(
-    cfg: Any, pending: list[_Pending], states: list[tuple[int, int]], bar: Any, finish: Callable
+    cfg: EvalInputs, pending: list[_Pending], states: list[tuple[int, int]], bar: Any, finish: Callable
 ) -> dict[str, str]:
     """Evaluate ``pending`` one after the other in one scene of this process, ``finish(pending, timing)``
     as each ends; no failures to return (an error is raised)."""
@@ -179,7 +180,7 @@ def _evaluate_local(
 
 
 def _evaluate_blocks(
-    cfg: Any,
+    cfg: EvalInputs,
     pending: list[_Pending],
     states: list[tuple[int, int]],
     bar: Any,
@@ -234,7 +235,7 @@ def _evaluate_blocks(
     return evaluate_in_processes(min(workers, len(blocks)), blocks, tick, done_with)
 
 
-def eval_states(cfg: Any) -> tuple[list[tuple[int, int]], Any]:
+def eval_states(cfg: EvalInputs) -> tuple[list[tuple[int, int]], Any]:
     """(state id, reset seed) pairs to evaluate on, and the bank they come from (None: eval seeds)."""
     from sim_eval.maniskill.policy_rollout import eval_seed
 
@@ -248,7 +249,7 @@ def eval_states(cfg: Any) -> tuple[list[tuple[int, int]], Any]:
     return list(zip(bank.ids, bank.seeds, strict=True)), bank
 
 
-def result_settings(cfg: Any, bank: Any) -> dict:
+def result_settings(cfg: EvalInputs, bank: Any) -> dict:
     """What a result depends on besides method, seed and step: results that differ here must not mix."""
     from omegaconf import OmegaConf
 
@@ -263,15 +264,15 @@ def result_settings(cfg: Any, bank: Any) -> dict:
         "policy_params": OmegaConf.to_container(cfg.policy.params, resolve=True),
         "train_steps": int(cfg.train.steps),
         "batch_size": int(cfg.train.batch_size),
-        "horizon": int(cfg.curation.horizon),
+        "horizon": int(cfg.horizon),
     }
 
 
-def _layout_path(cfg: Any, step: int) -> Path | None:
+def _layout_path(cfg: EvalInputs, step: int) -> Path | None:
     """``<eval.results>/<curation.name>/seed_<seed>/step_<n>.json``, or None when eval.results is unset."""
     if not cfg.eval.results:
         return None
-    return Path(cfg.eval.results) / cfg.curation.name / f"seed_{cfg.seed}" / f"step_{step}.json"
+    return Path(cfg.eval.results) / cfg.method / f"seed_{cfg.seed}" / f"step_{step}.json"
 
 
 def _states_key(settings: dict | None) -> str | None:

@@ -207,7 +207,7 @@ def _fake_run(root: Path, step: int) -> Path:
 
 def test_the_run_ends_by_writing_the_session_and_the_plan_against_a_baseline(lab, tmp_path):
     from real_robot.store import TrialStore
-    from sim_eval import real_robot_session
+    from sim_eval import stage_evaluate
 
     db = tmp_path / "cell.db"
     base = _fake_run(tmp_path / "bc_run", 300)
@@ -216,7 +216,7 @@ def test_the_run_ends_by_writing_the_session_and_the_plan_against_a_baseline(lab
         lab, f"eval.real_robot.db={db}", f"eval.real_robot.baseline={base}", "eval.real_robot.trials=20"
     )
     validate(cfg)
-    r = real_robot_session.run(cfg, run)
+    r = stage_evaluate.run(cfg, run)
     assert (r["session"], r["baseline_session"], r["plan"]) == (
         "ars_ref_seed0",
         "baseline_bc_run",
@@ -232,7 +232,7 @@ def test_the_run_ends_by_writing_the_session_and_the_plan_against_a_baseline(lab
     )
     assert store.session("baseline_bc_run").spec.checkpoint_step == 300
     assert json.loads((run / "evaluate" / "real_robot.json").read_text())["plan"] == r["plan"]
-    again = real_robot_session.run(cfg, run)
+    again = stage_evaluate.run(cfg, run)
     assert again["created"] is False  # the same values: reused, not duplicated
     by_name = _real(
         lab,
@@ -241,12 +241,12 @@ def test_the_run_ends_by_writing_the_session_and_the_plan_against_a_baseline(lab
         "eval.real_robot.session=ars_b",
         "eval.real_robot.trials=20",
     )
-    assert real_robot_session.run(by_name, run)["baseline_session"] == "baseline_bc_run"
+    assert stage_evaluate.run(by_name, run)["baseline_session"] == "baseline_bc_run"
     bad = _real(
         lab, f"eval.real_robot.db={db}", "eval.real_robot.baseline=nobody", "eval.real_robot.trials=20"
     )
     with pytest.raises(ConfigError, match="no session of that name.*known: ars_b, ars_ref_seed0"):
-        real_robot_session.run(bad, run)
+        stage_evaluate.run(bad, run)
 
 
 def test_a_simulator_baseline_is_refused_with_the_robot_evaluation(lab):
