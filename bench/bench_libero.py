@@ -59,10 +59,10 @@ def child_ours(a: dict, workers: int) -> dict:
     suite = get_suite("libero_10")
     t0 = time.perf_counter()
     if workers > 1:
-        rs = evaluate.evaluate(
-            Path(a["ckpt"]), Path(a["out"]), suite, a["rollouts"], [a["task"]], workers, 1000,
-            a["max_steps"], 0, a["image_size"], progress=False,
-        )  # fmt: skip
+        from sim_eval.libero.settings import LiberoSettings
+
+        settings = LiberoSettings(suite, a["rollouts"], [a["task"]], 1000, a["max_steps"], 0, a["image_size"])
+        rs = evaluate.evaluate(Path(a["ckpt"]), Path(a["out"]), settings, workers, progress=False)
         return {"rollout_s": None, "results": rs, "setup_s": None, "total_s": time.perf_counter() - t0}
     args = (a["ckpt"], suite.name, a["image_size"], a["max_steps"], 0, a["out"])
     evaluate._init(*args)

@@ -25,10 +25,12 @@ from typing import Any
 
 import numpy as np
 
+from ars.common.errors import ArsError
+
 POLICIES: dict[str, Callable[..., Any]] = {}
 
 
-class PolicyConfigError(ValueError):
+class PolicyConfigError(ArsError, ValueError):
     pass
 
 
@@ -91,6 +93,27 @@ def build_policy(name: str, horizon: int, dims: dict[str, int], stats: dict, par
         return POLICIES[name](horizon=horizon, dims=dims, stats=stats, **params)
     except TypeError as e:
         raise PolicyConfigError(f"policy.params for {name!r}: {e}") from None
+
+
+# The parameters both ACT builders take under their ACTConfig names (each builder has its own defaults).
+ACT_FIELDS = (
+    "dim_model",
+    "n_heads",
+    "dim_feedforward",
+    "n_encoder_layers",
+    "n_decoder_layers",
+    "latent_dim",
+    "n_vae_encoder_layers",
+    "use_vae",
+    "dropout",
+    "kl_weight",
+    "temporal_ensemble_coeff",
+)
+
+
+def _act_fields(args: dict[str, Any]) -> dict[str, Any]:
+    """The :data:`ACT_FIELDS` of a builder's arguments (its ``locals()``), as ACTConfig keyword arguments."""
+    return {k: args[k] for k in ACT_FIELDS}
 
 
 def _build_act(
@@ -157,17 +180,7 @@ def act_small(
         horizon,
         n_action_steps,
         stats,
-        dim_model=dim_model,
-        n_heads=n_heads,
-        dim_feedforward=dim_feedforward,
-        n_encoder_layers=n_encoder_layers,
-        n_decoder_layers=n_decoder_layers,
-        latent_dim=latent_dim,
-        n_vae_encoder_layers=n_vae_encoder_layers,
-        use_vae=use_vae,
-        dropout=dropout,
-        kl_weight=kl_weight,
-        temporal_ensemble_coeff=temporal_ensemble_coeff,
+        **_act_fields(locals()),
         optimizer_lr=lr,
         optimizer_lr_backbone=lr,
         pretrained_backbone_weights=None,
@@ -222,20 +235,10 @@ def act(
         horizon,
         n_action_steps,
         stats,
-        dim_model=dim_model,
-        n_heads=n_heads,
-        dim_feedforward=dim_feedforward,
-        n_encoder_layers=n_encoder_layers,
-        n_decoder_layers=n_decoder_layers,
-        latent_dim=latent_dim,
-        n_vae_encoder_layers=n_vae_encoder_layers,
-        use_vae=use_vae,
-        dropout=dropout,
-        kl_weight=kl_weight,
+        **_act_fields(locals()),
         vision_backbone=vision_backbone,
         pretrained_backbone_weights=pretrained_backbone_weights,
         replace_final_stride_with_dilation=replace_final_stride_with_dilation,
-        temporal_ensemble_coeff=temporal_ensemble_coeff,
         optimizer_lr=lr,
         optimizer_lr_backbone=lr if lr_backbone is None else lr_backbone,
         optimizer_weight_decay=weight_decay,

@@ -24,9 +24,12 @@ def validate(cfg: Any) -> None:
     if cfg.policy.inputs == "image":
         _check_cameras(cfg)
     t = cfg.train
-    for key in ("steps", "batch_size", "save_every"):
-        if t[key] < 1:
-            raise ConfigError(f"train.{key} must be >= 1, got {t[key]}")
+    from policy.trainer import TrainSettings
+
+    try:  # train.steps, batch_size, save_every: checked once, by TrainSettings
+        TrainSettings(t.steps, t.batch_size, t.save_every)
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
     if t.mixed_precision is not None:
         check_choice("train.mixed_precision", t.mixed_precision, ("no", "bf16", "fp16"))
     for key, ratio in (("train.ratio", t.ratio), ("curation.train_ratio", cfg.curation.train_ratio)):

@@ -13,51 +13,35 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ars.common.table_meta import TableFileError, TableFileMissing, int_meta, read_table
 from ars.data.curve import Curve, CurveError, densify
 
 REQUIRED = ("episode_index", "frame_index", "progress")
 SCALE_KEY = "points_scale"
-
-
-def points_scale(path: Path, raw: str) -> int:
-    """The ``points_scale`` metadata value as a positive integer; raises CurveError naming the file."""
-    try:
-        scale = int(raw)
-    except ValueError:
-        scale = 0
-    if scale < 1:
-        raise CurveError(
-            f"{path}: metadata {SCALE_KEY}={raw!r} is not a positive integer (the points of full progress, "
-            "e.g. 1000); rewrite the table with its scale, or give it as scale=N (python -m ars.curation)"
-        )
-    return scale
+SCALE_FIX = (
+    " (the points of full progress, e.g. 1000); rewrite the table with its scale, or give it as scale=N "
+    "(python -m ars.curation)"
+)
 
 
 def read(path: Path) -> tuple[pd.DataFrame, int | None]:
-    """Read a progress table and its points scale (None when absent). Errors name the file and column."""
-    import pyarrow.parquet as pq
-
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"progress table {path} does not exist")
+    """Read a progress table and its points scale (None when absent). Errors name the file and column: a
+    missing file raises FileNotFoundError (:class:`TableFileMissing`), anything else CurveError."""
     try:
-        table = pq.read_table(path)
-    except Exception as e:  # noqa: BLE001 - pyarrow raises several types for corrupt files
-        raise CurveError(f"{path} is not a readable parquet file ({e})") from None
-    meta = {k.decode(): v.decode() for k, v in (table.schema.metadata or {}).items()}
-    df = table.to_pandas()
-    missing = [c for c in REQUIRED if c not in df.columns]
-    if missing:
-        raise CurveError(f"{path}: missing column(s) {missing}; a progress table needs {list(REQUIRED)}")
-    scale = None
-    if "points" in df.columns:
-        if SCALE_KEY in meta:
-            scale = points_scale(path, meta[SCALE_KEY])
-        else:
-            raise CurveError(
-                f"{path}: has a 'points' column but no '{SCALE_KEY}' in its metadata; pass scale= or "
-                "rewrite it with the scale"
-            )
+        df, meta = read_table(path, "progress table")
+        missing = [c for c in REQUIRED if c not in df.columns]
+        if missing:
+            raise CurveError(f"{path}: missing column(s) {missing}; a progress table needs {list(REQUIRED)}")
+        scale = int_meta(path, meta, SCALE_KEY, lo=1, fix=SCALE_FIX) if "points" in df.columns else None
+    except TableFileMissing:
+        raise
+    except TableFileError as e:
+        raise CurveError(str(e)) from None
+    if "points" in df.columns and scale is None:
+        raise CurveError(
+            f"{path}: has a 'points' column but no '{SCALE_KEY}' in its metadata; pass scale= or "
+            "rewrite it with the scale"
+        )
     return df, scale
 
 

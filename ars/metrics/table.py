@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ars.common.table_meta import TableFileError, int_meta, read_table
 from ars.metrics.series import MetricsInputError, Pair, Series
 
 REQUIRED = ("pair_id", "instruction", "frame_index", "progress")
@@ -32,25 +33,11 @@ DEFAULT_SCALE = 1000  # ARS points
 
 def read(path: Path) -> tuple[pd.DataFrame, int | None]:
     """The predictions table and its metadata points scale (None when the metadata has none)."""
-    import pyarrow.parquet as pq
-
-    path = Path(path)
-    if not path.is_file():
-        raise MetricsInputError(f"predictions file {path} does not exist; pass predictions=FILE.parquet")
     try:
-        table = pq.read_table(path)
-    except Exception as e:  # noqa: BLE001 - pyarrow raises several types for corrupt files
-        raise MetricsInputError(f"{path} is not a readable parquet file ({e})") from None
-    meta = {k.decode(): v.decode() for k, v in (table.schema.metadata or {}).items()}
-    scale = None
-    if SCALE_KEY in meta:
-        try:
-            scale = int(meta[SCALE_KEY])
-        except ValueError:
-            raise MetricsInputError(
-                f"{path}: metadata {SCALE_KEY}={meta[SCALE_KEY]!r} is not an integer"
-            ) from None
-    return table.to_pandas(), scale
+        df, meta = read_table(path, "predictions file", fix="; pass predictions=FILE.parquet")
+        return df, int_meta(path, meta, SCALE_KEY)
+    except TableFileError as e:
+        raise MetricsInputError(str(e)) from None
 
 
 def _whole_column(df: pd.DataFrame, col: str, *, nullable: bool = False) -> None:

@@ -12,8 +12,6 @@ The ``vlm`` dict is the top-level ``vlm`` config group.
 from __future__ import annotations
 
 import asyncio
-import hashlib
-import json
 from dataclasses import asdict
 from typing import Any
 
@@ -27,12 +25,14 @@ from ars.data.trajectory import Trajectory
 from ars.harness.settings import HarnessSettings
 from ars.harness.tools import TOOLS
 from ars.harness.workflows import get_workflow
+from ars.scorers.params import digest
 from ars.scorers.task_hints import load_hints
+from ars.scorers.vlm_scorer import VlmScorer
 
 ORACLE = "sim_oracle"
 
 
-class ArsScorer:
+class ArsScorer(VlmScorer):
     name = "ars"
     version = "1"
 
@@ -95,8 +95,8 @@ class ArsScorer:
             "workflow": self.workflow,
             "vlm": vlm,
             "use_outcome": self.use_outcome,
-            "references": _digest(self.references),
-            "hints": _digest(self.hints),
+            "references": digest(self.references),
+            "hints": digest(self.hints),
             "candidate": (
                 self.candidate_scorer.provenance()
                 if self.candidate_scorer
@@ -104,7 +104,7 @@ class ArsScorer:
                 if self.candidate_table
                 else None
             ),
-            "tools": _digest(TOOLS),
+            "tools": digest(TOOLS),
             "harness": asdict(self.harness),
             "loop": asdict(self.loop),
         }
@@ -116,22 +116,13 @@ class ArsScorer:
         return self.candidate_table.episode_digest(trajectory) if self.candidate_table else None
 
     def _client(self, trajectory: Trajectory, shared: bool) -> Any:
-        """The oracle is per trajectory. A real endpoint's client is shared by the episodes of a batch (its
-        concurrency cap and token budget hold per endpoint and run) or, for a lone ``score`` call, made for
-        it. With ``vlm.extra_endpoints`` episodes are spread over the endpoints by episode index."""
+        """The oracle is per trajectory (closed when the episode ends); a real endpoint's client is the
+        base's (see :class:`VlmScorer`)."""
         if self.endpoints is None:
             from ars.scorers.sim_oracle import SimOracleClient
 
             return SimOracleClient(trajectory)
-        return self.endpoints.client(trajectory, shared)
-
-    async def aclose(self) -> None:
-        """Close the batch's shared clients (``ars.scoring.batch`` calls this when a batch ends)."""
-        if self.endpoints is not None:
-            await self.endpoints.aclose()
-
-    async def ascore(self, trajectory: Trajectory) -> EpisodeScore:
-        return await self._run(trajectory, shared=True)
+        return super()._client(trajectory, shared)
 
     async def _candidate(self, trajectory: Trajectory) -> list | None:
         if self.candidate_table is not None:
@@ -152,10 +143,9 @@ class ArsScorer:
 
         candidate = await self._candidate(trajectory)
         outcome = trajectory.outcome if self.use_outcome else None
-        client = self._client(trajectory, shared)
-        tap = UsageTap(client)
-        last: EpisodeScore | None = None
-        try:
+        async with self._client_for(trajectory, shared) as client:
+            tap = UsageTap(client)
+            last: EpisodeScore | None = None
             for attempt in range(1, self.max_attempts + 1):
                 session = open_session(
                     trajectory,
@@ -187,14 +177,6 @@ class ArsScorer:
                 last.error = f"failed after {last.extra['attempts']} attempt(s): {last.error}"
             last.provenance = self.provenance()
             return last
-        finally:
-            if self.endpoints is None:
-                await client.aclose()
-            else:
-                await self.endpoints.release(client)
-
-    def score(self, trajectory: Trajectory) -> EpisodeScore:
-        return asyncio.run(self._run(trajectory))
 
 
 def _transient(e: Exception) -> bool:
@@ -202,9 +184,3 @@ def _transient(e: Exception) -> bool:
     from ars.vlm.errors import VLMUnavailable
 
     return isinstance(e, VLMUnavailable)
-
-
-def _digest(obj: Any) -> str | None:
-    if not obj:
-        return None
-    return hashlib.sha256(json.dumps(obj, sort_keys=True, default=str).encode()).hexdigest()[:16]

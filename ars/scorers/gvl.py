@@ -28,13 +28,15 @@ from ars.scorers import gvl_prompt as gp
 from ars.scorers.params import check_int, digest
 from ars.scorers.task_hints import load_hints
 from ars.scorers.vlm_endpoint import Endpoints, encode_frames
+from ars.scorers.vlm_scorer import VlmScorer
+from ars.vlm.errors import VLMError
 from ars.vlm.usage import add_reply_usage
 
 AGENT = "gvl"
 REPLY_CHARS = 20_000  # the reply text kept in the score (data for debugging, never executed)
 
 
-class GvlScorer:
+class GvlScorer(VlmScorer):
     name = "gvl"
     version = "1"
 
@@ -80,25 +82,13 @@ class GvlScorer:
         seed = gp.episode_seed(self.seed, k.dataset, k.local_index)
         return gp.presentation(self.shown_frames(trajectory), self.order, seed)
 
-    async def ascore(self, trajectory: Trajectory) -> EpisodeScore:
-        return await self._run(trajectory, shared=True)
-
-    def score(self, trajectory: Trajectory) -> EpisodeScore:
-        return asyncio.run(self._run(trajectory, shared=False))
-
-    async def aclose(self) -> None:
-        await self.endpoints.aclose()
-
     async def _run(self, trajectory: Trajectory, shared: bool) -> EpisodeScore:
-        from ars.vlm.errors import VLMError
-
         index = trajectory.key.index
         shown = self.presentation(trajectory)
         if len(shown) < 2:  # a one-frame episode: the reference alone, nothing to ask
             return EpisodeScore(index, [0], [0.0], provenance=self.provenance(), extra={"percent": [0.0]})
-        client = self.endpoints.client(trajectory, shared)
         usage: dict[str, dict[str, int]] = {}
-        try:
+        async with self._client_for(trajectory, shared) as client:
             parts = await asyncio.to_thread(encode_frames, trajectory, sorted(shown), client)
             images = [parts[f] for f in shown]  # presentation order
             hints = self.hints.get(trajectory.instruction, "")
@@ -108,9 +98,8 @@ class GvlScorer:
                 try:
                     reply = await client.chat(msgs, None, AGENT)
                 except VLMError as e:
-                    score = EpisodeScore.failed(index, f"{type(e).__name__}: {e}", self.provenance())
-                    score.usage, score.extra = usage, {"infrastructure": True, "attempts": attempt}
-                    return score
+                    why = f"{type(e).__name__}: {e}"
+                    return self._failed(index, why, usage, {"infrastructure": True, "attempts": attempt})
                 add_reply_usage(usage, AGENT, reply.usage)
                 text = reply.text
                 try:
@@ -120,13 +109,9 @@ class GvlScorer:
                     error = str(e) + (" (the reply was cut off at vlm.max_tokens)" if cut else "")
                     continue
                 return self._score(index, shown, percents, text, usage, attempt)
-            score = EpisodeScore.failed(
-                index, f"unparseable reply after {self.max_attempts} attempt(s): {error}", self.provenance()
-            )
-            score.usage, score.extra = usage, {"attempts": self.max_attempts, "reply": text[:REPLY_CHARS]}
-            return score
-        finally:
-            await self.endpoints.release(client)
+            why = f"unparseable reply after {self.max_attempts} attempt(s): {error}"
+            extra = {"attempts": self.max_attempts, "reply": text[:REPLY_CHARS]}
+            return self._failed(index, why, usage, extra)
 
     def _score(
         self, index: int, shown: list[int], percents: dict[int, float], text: str, usage: dict, attempts: int

@@ -28,13 +28,15 @@ from ars.scorers import topreward_plan as tp
 from ars.scorers.params import check_int, digest
 from ars.scorers.task_hints import load_hints
 from ars.scorers.vlm_endpoint import Endpoints, encode_frames
+from ars.scorers.vlm_scorer import VlmScorer
+from ars.vlm.errors import VLMError
 from ars.vlm.usage import add_reply_usage
 
 AGENT = "topreward"
 TEMPERATURE = 0.0
 
 
-class TopRewardScorer:
+class TopRewardScorer(VlmScorer):
     name = "topreward"
     version = "1"
 
@@ -84,35 +86,22 @@ class TopRewardScorer:
     def plan(self, trajectory: Trajectory) -> list[tp.Prefix]:
         return tp.plan_prefixes(trajectory.last_frame, self.prefix_stride, self.max_frames)
 
-    async def ascore(self, trajectory: Trajectory) -> EpisodeScore:
-        return await self._run(trajectory, shared=True)
-
-    def score(self, trajectory: Trajectory) -> EpisodeScore:
-        return asyncio.run(self._run(trajectory, shared=False))
-
-    async def aclose(self) -> None:
-        await self.endpoints.aclose()
-
     async def _run(self, trajectory: Trajectory, shared: bool) -> EpisodeScore:
-        from ars.vlm.errors import VLMError
-
         plan = self.plan(trajectory)
         hints = self.hints.get(trajectory.instruction, "")
-        client = self.endpoints.client(trajectory, shared)
         usage: dict[str, dict[str, int]] = {}
-        # at most the endpoint's in-flight cap is built and reserved against the token budget at once
-        gate = asyncio.Semaphore(client.cfg.concurrency)
+        async with self._client_for(trajectory, shared) as client:
+            # at most the endpoint's in-flight cap is built and reserved against the token budget at once
+            gate = asyncio.Semaphore(client.cfg.concurrency)
 
-        async def one(prefix: tp.Prefix) -> tp.TrueLogprob:
-            async with gate:
-                msgs = tp.messages(trajectory.instruction, hints, [parts[f] for f in prefix.shown])
-                reply = await client.chat(
-                    msgs, None, AGENT, max_tokens=1, top_logprobs=self.top_logprobs, temperature=TEMPERATURE
-                )
-            add_reply_usage(usage, AGENT, reply.usage)
-            return tp.true_logprob(tp.first_token(reply.logprobs, reply.reasoning))
+            async def one(prefix: tp.Prefix) -> tp.TrueLogprob:
+                async with gate:
+                    msgs = tp.messages(trajectory.instruction, hints, [parts[f] for f in prefix.shown])
+                    request = {"max_tokens": 1, "top_logprobs": self.top_logprobs, "temperature": TEMPERATURE}
+                    reply = await client.chat(msgs, None, AGENT, **request)
+                add_reply_usage(usage, AGENT, reply.usage)
+                return tp.true_logprob(tp.first_token(reply.logprobs, reply.reasoning))
 
-        try:
             needed = sorted({f for p in plan for f in p.shown})
             parts = await asyncio.to_thread(encode_frames, trajectory, needed, client)
             try:  # the first failure cancels the queries still waiting
@@ -122,13 +111,8 @@ class TopRewardScorer:
                 e = eg.exceptions[0]
                 if not isinstance(e, VLMError | tp.LogprobsMissing | tp.AnswerNotFirst):
                     raise e from None
-                why = f"{type(e).__name__}: {e}"
-                score = EpisodeScore.failed(trajectory.key.index, why, self.provenance())
-                score.usage = usage
-                score.extra = {"infrastructure": True} if isinstance(e, VLMError) else {}
-                return score
-        finally:
-            await self.endpoints.release(client)
+                extra = {"infrastructure": True} if isinstance(e, VLMError) else {}
+                return self._failed(trajectory.key.index, f"{type(e).__name__}: {e}", usage, extra)
         return self._score(trajectory.key.index, plan, [t.result() for t in tasks], usage)
 
     def _score(

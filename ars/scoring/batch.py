@@ -54,8 +54,9 @@ class BatchSettings:
         for name in ("concurrency", "max_runs", "max_infra_runs"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
-        if self.lease_ttl_s <= 0 or self.poll_s <= 0:
-            raise ValueError(f"lease_ttl_s and poll_s must be > 0, got {self.lease_ttl_s}, {self.poll_s}")
+        for name in ("lease_ttl_s", "poll_s"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
 
 
 def runs_of(score: EpisodeScore) -> tuple[int, int]:

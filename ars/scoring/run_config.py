@@ -171,17 +171,16 @@ def validate(cfg: Any) -> None:
         rule_config(cfg)
     except RuleError as e:
         raise ConfigError(f"curation: {e}") from None
-    for key in ("concurrency", "max_runs", "max_infra_runs"):
-        if c[key] < 1:
-            raise ConfigError(f"curation.{key} must be >= 1, got {c[key]}")
+    try:  # concurrency, max_runs, max_infra_runs, lease_ttl_s: checked once, by BatchSettings
+        batch_settings(cfg)
+    except ValueError as e:
+        raise ConfigError(f"curation.{e}") from None
     if not 0.0 <= c.min_completion <= 1.0:
         raise ConfigError(f"curation.min_completion must be in [0, 1], got {c.min_completion}")
     check_choice("curation.endpoint_check", c.endpoint_check, ("quick", "none"))
     check_choice("curation.executor", c.executor, EXECUTORS)
     if c.executor == "ray":
         validate_ray(cfg.ray, "scoring")
-    if c.lease_ttl_s <= 0:
-        raise ConfigError(f"curation.lease_ttl_s must be > 0, got {c.lease_ttl_s}")
     if c.plot_episodes < 0:
         raise ConfigError(f"curation.plot_episodes must be >= 0, got {c.plot_episodes}")
 

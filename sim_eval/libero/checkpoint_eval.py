@@ -1,27 +1,15 @@
-"""What a sweep evaluates (``Settings``, one ``CheckpointEval`` per checkpoint), and the local way to
-evaluate one (``evaluate_local``); ``sim_eval.libero.ray_sweep`` evaluates the same items on Ray."""
+"""What a sweep evaluates (``Settings``, i.e. ``sim_eval.libero.settings.LiberoSettings``; one
+``CheckpointEval`` per checkpoint), and the local way to evaluate one (``evaluate_local``);
+``sim_eval.libero.ray_sweep`` evaluates the same items on Ray."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from sim_eval.libero.ray_eval import DEFAULT_BLOCK
-from sim_eval.libero.suites import Suite
+from sim_eval.libero.settings import LiberoSettings
 
-
-@dataclass(frozen=True)
-class Settings:
-    """What every checkpoint of a sweep is evaluated with (as ``sim_eval.libero.evaluate``'s keys)."""
-
-    suite: Suite
-    rollouts: int
-    tasks: list[int] | None
-    seed: int
-    max_steps: int  # 0 = the suite's
-    videos: int
-    image_size: int
-    block: int = DEFAULT_BLOCK
+Settings = LiberoSettings  # the name the stage and the Ray sweep use
 
 
 @dataclass(frozen=True)
@@ -53,14 +41,8 @@ def evaluate_local(
     return evaluate_checkpoint(
         item.checkpoint,
         item.out,
-        s.suite,
-        rollouts=s.rollouts,
-        tasks=s.tasks,
+        s,
         workers=workers,
-        seed=s.seed,
-        max_steps=s.max_steps,
-        videos=s.videos,
-        image_size=s.image_size,
         method=item.method,
         train_seed=item.train_seed,
         step=item.step,

@@ -27,12 +27,13 @@ import pandas as pd
 
 from ars.common import atomic
 from ars.common.cli_args import Arg, parse_or_exit
+from ars.common.errors import ArsError
 from ars.common.progress import progress_bar
 from ars.scorers.goal_progress import GOAL_WIDTH, GOALS_FEATURE, MAX_GOALS
 from sim_eval.libero import evaluate as ev
 from sim_eval.libero.goal_probe import GoalProbe
-from sim_eval.libero.runtime import LiberoUnavailable, prepare
-from sim_eval.libero.suites import get_suite
+from sim_eval.libero.runtime import prepare
+from sim_eval.libero.settings import LiberoSettings, settings_args
 
 SIM_STATE_DIM = 256
 FPS = 20
@@ -155,16 +156,12 @@ def write_dataset(cached: list[Path], root: Path, repo_id: str, image_size: int)
     return root
 
 
-def main(argv: list[str]) -> int:
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
     spec = {
         "checkpoint": Arg(str, help="the behaviour policy: a LeRobot pretrained_model folder"),
         "out": Arg(str, help="output folder: dataset/ and cache/"),
-        "suite": Arg(str, "libero_10", "LIBERO suite"),
-        "rollouts": Arg(int, 10, "rollouts per task"),
-        "tasks": Arg(str, "all", "all, or task ids such as 0,3"),
-        "seed": Arg(int, 0, "collection seed"),
-        "max_steps": Arg(int, 0, "control steps per rollout; 0 = the suite's"),
-        "image_size": Arg(int, 256, "camera resolution"),
+        **settings_args(rollouts=10, seed=0, what="collection", videos=False),
         "workers": Arg(int, 1, "worker processes"),
         "repo_id": Arg(str, "ars_learn/libero_rollouts", "dataset repo id"),
     }
@@ -175,23 +172,22 @@ def main(argv: list[str]) -> int:
         print(f"error: {problem}", file=sys.stderr)
         return 2
     try:
-        suite = get_suite(a["suite"])
-        jobs = ev.plan(suite.n_tasks, ev.parse_tasks(a["tasks"]), a["rollouts"], a["seed"])
+        s = LiberoSettings.from_args(a)  # no videos: the dataset records every frame
+        jobs = ev.plan(s.suite.n_tasks, s.tasks, s.rollouts, s.seed)
         prepare()  # LIBERO missing: a named error now, not a traceback from a worker
-    except (ValueError, LiberoUnavailable) as e:
+    except ArsError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     todo = [j for j in jobs if not cache_path(out, j).is_file()]
-    args = (str(ckpt), suite.name, a["image_size"], a["max_steps"] or suite.max_steps, 0, str(out))
     bar = progress_bar(
         total=len(jobs),
         initial=len(jobs) - len(todo),
         desc="collecting",
         unit="rollout",
     )
-    ev.run_each(todo, _collect, args, a["workers"], bar)
+    ev.run_each(todo, _collect, s.initargs(ckpt, out), a["workers"], bar)
     bar.close()
-    root = write_dataset([cache_path(out, j) for j in jobs], out / "dataset", a["repo_id"], a["image_size"])
+    root = write_dataset([cache_path(out, j) for j in jobs], out / "dataset", a["repo_id"], s.image_size)
     table = pd.read_parquet(root / "ars_episodes.parquet")
     n_ok = int((table.outcome == "success").sum())
     print(f"{len(table)} rollouts ({n_ok} success, {len(table) - n_ok} failure) -> {root}")
@@ -199,4 +195,4 @@ def main(argv: list[str]) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    sys.exit(main())

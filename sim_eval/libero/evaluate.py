@@ -26,10 +26,14 @@ from typing import Any
 
 from ars.common import atomic
 from ars.common.cli_args import Arg, parse_or_exit
+from ars.common.config import ConfigError
+from ars.common.errors import ArsError
 from ars.common.hold import hold_point
 from ars.common.progress import progress_bar
-from sim_eval.libero.runtime import LiberoUnavailable, prepare
-from sim_eval.libero.suites import Suite, get_suite
+from sim_eval.libero.runtime import prepare
+from sim_eval.libero.settings import LiberoSettings, check_tasks, settings_args
+from sim_eval.libero.settings import parse_tasks as parse_tasks  # the commands' and the stage's name for it
+from sim_eval.libero.suites import Suite
 
 
 @dataclass(frozen=True)
@@ -40,11 +44,10 @@ class Job:
 
 
 def plan(n_tasks: int, tasks: list[int] | None, rollouts: int, seed: int) -> list[Job]:
-    """Every (task, rollout) of the evaluation; seeds are ``seed + 1000 * task + index`` (pure)."""
+    """Every (task, rollout) of the evaluation; seeds are ``seed + 1000 * task + index`` (pure). Task ids
+    outside 0..n_tasks-1 raise ConfigError."""
+    check_tasks(tasks, n_tasks)
     ids = list(range(n_tasks)) if tasks is None else tasks
-    bad = [t for t in ids if not 0 <= t < n_tasks]
-    if bad:
-        raise ValueError(f"tasks {bad} outside 0..{n_tasks - 1}")
     return [Job(t, i, seed + 1000 * t + i) for t in ids for i in range(rollouts)]
 
 
@@ -55,16 +58,6 @@ def rollout_name(job: Job) -> str:
 
 def result_path(out: Path, job: Job) -> Path:
     return Path(out) / "rollouts" / f"{rollout_name(job)}.json"
-
-
-def parse_tasks(text: str) -> list[int] | None:
-    """``all`` -> None, ``0,3`` -> [0, 3]; a bad list raises ValueError naming it."""
-    if text == "all":
-        return None
-    try:
-        return [int(t) for t in text.split(",")]
-    except ValueError:
-        raise ValueError(f"tasks={text!r}: give all or task ids such as 0,3") from None
 
 
 def checkpoint_problem(ckpt: Path) -> str | None:
@@ -290,32 +283,22 @@ def _run(job: Job, env: Any = None) -> dict:
 
 
 def evaluate(
-    checkpoint: Path,
-    work: Path,
-    suite: Suite,
-    rollouts: int,
-    tasks: list[int] | None,
-    workers: int,
-    seed: int,
-    max_steps: int,
-    videos: int,
-    image_size: int,
-    progress: bool = True,
+    checkpoint: Path, work: Path, settings: LiberoSettings, workers: int, progress: bool = True
 ) -> list[dict]:
-    """Run the unfinished rollouts of one checkpoint into ``work`` (``rollouts/``, ``videos/``); returns
-    every rollout result (finished earlier or now)."""
-    jobs = plan(suite.n_tasks, tasks, rollouts, seed)
+    """Run the unfinished rollouts of one checkpoint into ``work`` (``rollouts/``, ``videos/``) with
+    ``workers`` local processes; returns every rollout result (finished earlier or now)."""
+    s = settings
+    jobs = plan(s.suite.n_tasks, s.tasks, s.rollouts, s.seed)
     done = {j: json.loads(result_path(work, j).read_text()) for j in jobs if result_path(work, j).is_file()}
     todo = [j for j in jobs if j not in done]
-    args = (str(checkpoint), suite.name, image_size, max_steps or suite.max_steps, videos, str(work))
     bar = progress_bar(
         total=len(jobs),
         initial=len(done),
-        desc=f"LIBERO {suite.name}",
+        desc=f"LIBERO {s.suite.name}",
         unit="rollout",
         disable=not progress,
     )
-    done.update(run_jobs(todo, args, workers, bar))
+    done.update(run_jobs(todo, s.initargs(checkpoint, work), workers, bar))
     bar.close()
     return [done[j] for j in jobs]
 
@@ -323,15 +306,9 @@ def evaluate(
 def evaluate_checkpoint(
     checkpoint: Path,
     out: Path,
-    suite: Suite,
+    settings: LiberoSettings,
     *,
-    rollouts: int,
-    tasks: list[int] | None,
     workers: int,
-    seed: int,
-    max_steps: int,
-    videos: int,
-    image_size: int,
     method: str,
     train_seed: int,
     step: int,
@@ -340,35 +317,24 @@ def evaluate_checkpoint(
 ) -> tuple[dict, Path]:
     """Evaluate one checkpoint into ``out/step_<step>.json`` (rollouts under ``out/step_<step>/``) and
     return (result, path). A finished result of the same checkpoint is returned as is; one that belongs
-    to another checkpoint raises ValueError (a results folder reused by a different run)."""
+    to another checkpoint raises ConfigError (a results folder reused by a different run)."""
     path = Path(out) / f"step_{step}.json"
     old = finished_result(path, checkpoint)
     if old is not None:
         return old, path
-    results = evaluate(
-        checkpoint,
-        Path(out) / f"step_{step}",
-        suite,
-        rollouts,
-        tasks,
-        workers,
-        seed,
-        max_steps,
-        videos,
-        image_size,
-        progress,
-    )
-    return write_result(path, results, checkpoint, suite, seed, method, train_seed, step, extra)
+    results = evaluate(checkpoint, Path(out) / f"step_{step}", settings, workers, progress)
+    s = settings
+    return write_result(path, results, checkpoint, s.suite, s.seed, method, train_seed, step, extra)
 
 
 def finished_result(path: Path, checkpoint: Path) -> dict | None:
-    """The checkpoint result in ``path`` when there is one; raises ValueError when it is the result of
-    another checkpoint (a results folder reused by a different run)."""
+    """The checkpoint result in ``path`` when there is one; raises ConfigError (a ValueError) when it is
+    the result of another checkpoint (a results folder reused by a different run)."""
     if not path.is_file():
         return None
     old = json.loads(path.read_text())
     if Path(old.get("checkpoint", "")).resolve() != Path(checkpoint).resolve():
-        raise ValueError(
+        raise ConfigError(
             f"{path} holds the result of another checkpoint ({old.get('checkpoint')}); give this run "
             "a results folder of its own"
         )
@@ -400,18 +366,13 @@ def write_result(
     return summary, atomic.write_json(path, summary)
 
 
-def main(argv: list[str]) -> int:
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
     spec = {
         "checkpoint": Arg(str, help="a LeRobot pretrained_model folder"),
         "out": Arg(str, help="output folder (results per rollout, step_<n>.json)"),
-        "suite": Arg(str, "libero_10", "LIBERO suite"),
-        "rollouts": Arg(int, 100, "rollouts per task"),
-        "tasks": Arg(str, "all", "all, or task ids such as 0,3"),
+        **settings_args(rollouts=100, seed=1000, what="evaluation"),
         "workers": Arg(int, 1, "worker processes"),
-        "seed": Arg(int, 1000, "evaluation seed"),
-        "max_steps": Arg(int, 0, "control steps per rollout; 0 = the suite's"),
-        "videos": Arg(int, 2, "rollouts per task saved as video"),
-        "image_size": Arg(int, 256, "camera resolution (LeRobot's LIBERO policies use 256)"),
         "method": Arg(str, "policy", "method name for the result file"),
         "train_seed": Arg(int, 0, "training seed for the result file"),
         "step": Arg(int, -1, "checkpoint step for the result file; -1 = from the path"),
@@ -423,25 +384,18 @@ def main(argv: list[str]) -> int:
         print(f"error: {problem}", file=sys.stderr)
         return 2
     try:
-        suite = get_suite(a["suite"])
-        tasks = parse_tasks(a["tasks"])
+        settings = LiberoSettings.from_args(a)
         prepare()  # LIBERO missing: a named error now, not a traceback from a worker
         summary, path = evaluate_checkpoint(
             ckpt,
             Path(a["out"]),
-            suite,
-            rollouts=a["rollouts"],
-            tasks=tasks,
+            settings,
             workers=a["workers"],
-            seed=a["seed"],
-            max_steps=a["max_steps"],
-            videos=a["videos"],
-            image_size=a["image_size"],
             method=a["method"],
             train_seed=a["train_seed"],
             step=a["step"] if a["step"] >= 0 else _step_of(ckpt),
         )
-    except (ValueError, LiberoUnavailable) as e:
+    except ArsError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     print(f"mean success {summary['mean_success']:.3f} over {summary['n_rollouts']} rollouts -> {path}")
@@ -456,4 +410,4 @@ def _step_of(ckpt: Path) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    sys.exit(main())

@@ -22,10 +22,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ars.common.config import ConfigError
 from sim_eval.libero.evaluate import Job, consecutive
+from sim_eval.libero.settings import DEFAULT_BLOCK
 from sim_eval.ray_pool import CheckpointsFailed, EvalLost, RayEvalError, RayEvaluator, answer_block
-
-DEFAULT_BLOCK = 10  # rollouts per block: short enough to spread a 10-task x 100 evaluation over many actors
 
 
 @dataclass(frozen=True)
@@ -33,7 +33,7 @@ class Block:
     """Rollouts ``jobs`` (one task, consecutive indices) of one checkpoint, results into ``work``.
 
     ``initargs`` are ``sim_eval.libero.evaluate._init``'s arguments (checkpoint, suite, image size, step
-    cap, videos, work folder): an actor reloads only when they change.
+    cap, videos, work folder; ``LiberoSettings.initargs``): an actor reloads only when they change.
     """
 
     key: str  # what the block belongs to (the caller's name for its checkpoint evaluation)
@@ -56,7 +56,7 @@ class Block:
 def blocks_of(key: str, initargs: tuple, jobs: list[Job], size: int = DEFAULT_BLOCK) -> list[Block]:
     """``jobs`` cut into blocks of at most ``size`` consecutive rollouts of one task, in order (pure)."""
     if size < 1:
-        raise ValueError(f"block={size}: give at least 1 rollout per block")
+        raise ConfigError(f"block={size}: give at least 1 rollout per block")
     return [Block(key, initargs, tuple(run)) for run in consecutive(jobs, size)]
 
 
@@ -89,6 +89,7 @@ class EvalActor:
 
 
 __all__ = [
+    "DEFAULT_BLOCK",
     "Block",
     "CheckpointsFailed",
     "EvalActor",

@@ -75,14 +75,7 @@ class RaySweep:
         todo = [j for j in jobs if not result_path(item.work, j).is_file()]
         if not todo:
             return self._finish(item)
-        initargs = (
-            str(item.checkpoint),
-            s.suite.name,
-            s.image_size,
-            s.max_steps or s.suite.max_steps,
-            s.videos,
-            str(item.work),
-        )
+        initargs = s.initargs(item.checkpoint, item.work)
         blocks = blocks_of(key, initargs, todo, s.block)
         self._open[key] = _Open(item, len(blocks))
         self.queued_rollouts += len(todo)

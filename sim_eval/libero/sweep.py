@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from ars.common.cli_args import Arg, check_once, parse_or_exit
+from ars.common.errors import ArsError
 from sim_eval.run_files import checkpoint_steps, finished_checkpoints, retained_ratio
 
 
@@ -117,13 +118,12 @@ def ray_config(overrides: list[str]) -> Any:
     return cfg
 
 
-def main(argv: list[str]) -> int:
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    from ars.common.cli_args import ArgError
     from ars.common.config import ConfigError
-    from sim_eval.libero.checkpoint_eval import Settings
-    from sim_eval.libero.evaluate import parse_tasks
-    from sim_eval.libero.ray_eval import DEFAULT_BLOCK
-    from sim_eval.libero.runtime import LiberoUnavailable, prepare
-    from sim_eval.libero.suites import get_suite
+    from sim_eval.libero.runtime import prepare
+    from sim_eval.libero.settings import DEFAULT_BLOCK, LiberoSettings, settings_args
 
     ray_overrides = [t for t in argv if t.startswith(("ray=", "ray."))]
     argv = [t for t in argv if t not in ray_overrides]
@@ -133,16 +133,10 @@ def main(argv: list[str]) -> int:
         "watch": Arg(bool, False, "keep polling for new checkpoints"),
         "poll_s": Arg(float, 300.0, "seconds between polls with watch=true"),
         "every": Arg(int, 2000, "evaluate checkpoints whose step is a multiple of this"),
-        "suite": Arg(str, "libero_10", "LIBERO suite"),
-        "rollouts": Arg(int, 100, "rollouts per task"),
+        **settings_args(rollouts=100, seed=1000, what="evaluation"),
         "workers": Arg(int, 1, "worker processes (executor=local)"),
         "executor": Arg(str, "local", "local worker processes, or Ray actors", ("local", "ray")),
         "block": Arg(int, DEFAULT_BLOCK, "rollouts per unit of work on Ray (one task, consecutive inits)"),
-        "seed": Arg(int, 1000, "evaluation seed"),
-        "videos": Arg(int, 2, "rollouts per task saved as video"),
-        "tasks": Arg(str, "all", "all, or task ids such as 0,3"),
-        "max_steps": Arg(int, 0, "control steps per rollout; 0 = the suite's"),
-        "image_size": Arg(int, 256, "camera resolution"),
     }
     usage = (
         "python -m sim_eval.libero.sweep runs=DIR results=DIR [watch=true] "
@@ -156,22 +150,11 @@ def main(argv: list[str]) -> int:
     try:
         check_once(ray_overrides)
         if ray_overrides and a["executor"] != "ray":
-            raise ValueError(f"{' '.join(ray_overrides)}: ray settings need executor=ray")
-        if a["block"] < 1:
-            raise ValueError(f"block={a['block']}: give at least 1 rollout per block")
+            raise ArgError(f"{' '.join(ray_overrides)}: ray settings need executor=ray")
+        settings = LiberoSettings.from_args(a)
         ray_cfg = ray_config(ray_overrides) if a["executor"] == "ray" else None
-        settings = Settings(
-            get_suite(a["suite"]),
-            a["rollouts"],
-            parse_tasks(a["tasks"]),
-            a["seed"],
-            a["max_steps"],
-            a["videos"],
-            a["image_size"],
-            a["block"],
-        )
         prepare()
-    except (ValueError, LiberoUnavailable, ConfigError) as e:
+    except ArsError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     try:
@@ -207,7 +190,7 @@ def _sweep_local(a: dict, runs: Path, results: Path, settings: Any) -> int:
             print(f"evaluating {p.method} seed {p.seed} step {p.step}: {p.checkpoint}")
             try:
                 r, path = evaluate_local(_item(p, results), settings, a["workers"])
-            except ValueError as e:
+            except ArsError as e:  # a results folder of another run
                 print(f"error: {e}", file=sys.stderr)
                 return 2
             print(f"  mean success {r['mean_success']:.3f} -> {path}")
@@ -243,7 +226,7 @@ def _sweep_ray(a: dict, runs: Path, results: Path, settings: Any, ray_cfg: Any) 
                         continue
                     try:
                         outcome = sweep.add(item)
-                    except ValueError as e:
+                    except ArsError as e:  # a results folder of another run
                         print(f"error: {e}", file=sys.stderr)
                         return 2
                     if outcome is not None:
@@ -287,4 +270,4 @@ def _sweep_ray(a: dict, runs: Path, results: Path, settings: Any, ray_cfg: Any) 
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    sys.exit(main())

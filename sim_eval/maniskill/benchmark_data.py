@@ -34,6 +34,7 @@ from ars.common import atomic
 from ars.common.cli_args import Arg, ArgError, parse
 from ars.common.progress import progress_bar
 from sim_eval.maniskill import banks
+from sim_eval.maniskill.cli_args import check_generator_args
 from sim_eval.maniskill.fault_mix import (
     DEFAULT_WEIGHTS,
     WAIT_UNTIL,
@@ -68,13 +69,13 @@ class BenchmarkArgs:
     progress: bool = True
 
     def __post_init__(self) -> None:
-        for key in ("rollouts", "experts", "dev", "test"):
-            if getattr(self, key) < 1:
-                raise ArgError(f"{key}={getattr(self, key)}: must be at least 1")
-        if self.seed < 0:
-            raise ArgError(f"seed={self.seed}: must be a non-negative integer")
-        if not (32 <= self.image_size <= 512) or self.image_size % 2:
-            raise ArgError(f"image_size={self.image_size}: must be an even number of pixels in [32, 512]")
+        counts = {
+            "rollouts": (self.rollouts, "behaviour rollout"),
+            "experts": (self.experts, "expert episode"),
+            "dev": (self.dev, "dev-bank state"),
+            "test": (self.test, "test-bank state"),
+        }
+        check_generator_args(counts, self.seed, self.image_size, min_size=32, max_size=512)
 
 
 SPEC = {

@@ -1,4 +1,5 @@
-"""``key=value`` command-line parsing for the demo generator (pure; errors name the offending key)."""
+"""``key=value`` command-line parsing for the demo generator, and the checks every ManiSkill data generator
+shares (:func:`check_generator_args`; pure; errors name the offending key)."""
 
 from __future__ import annotations
 
@@ -7,10 +8,30 @@ from pathlib import Path
 
 from ars.common.cli_args import Arg, ArgError, parse
 
-__all__ = ["ArgError", "GenerateArgs", "parse_args"]
+__all__ = ["ArgError", "GenerateArgs", "check_generator_args", "parse_args"]
 
 MIN_IMAGE_SIZE = 32
 MAX_IMAGE_SIZE = 512
+
+
+def check_generator_args(
+    counts: dict[str, tuple[int, str]],
+    seed: int,
+    image_size: int,
+    min_size: int = MIN_IMAGE_SIZE,
+    max_size: int = MAX_IMAGE_SIZE,
+) -> None:
+    """Refuse a count below 1 (``counts``: {key: (value, what the key counts)}), a negative seed and an
+    image size (square, pixels) that is odd or outside [min_size, max_size]; ArgError names the key."""
+    for key, (value, what) in counts.items():
+        if value < 1:
+            raise ArgError(f"{key}={value}: need at least 1 {what}")
+    if seed < 0:
+        raise ArgError(f"seed={seed}: must be a non-negative integer")
+    if not (min_size <= image_size <= max_size) or image_size % 2:
+        raise ArgError(
+            f"image_size={image_size}: must be an even number of pixels in [{min_size}, {max_size}]"
+        )
 
 
 @dataclass(frozen=True)
@@ -23,17 +44,8 @@ class GenerateArgs:
     progress: bool = True
 
     def __post_init__(self) -> None:
-        if self.demos < 1:
-            raise ArgError(f"demos={self.demos}: need at least 1 demo episode")
-        if self.rollouts < 1:
-            raise ArgError(f"rollouts={self.rollouts}: need at least 1 rollout episode")
-        if self.seed < 0:
-            raise ArgError(f"seed={self.seed}: must be a non-negative integer")
-        size = self.image_size
-        if not (MIN_IMAGE_SIZE <= size <= MAX_IMAGE_SIZE) or size % 2:
-            raise ArgError(
-                f"image_size={size}: must be an even number of pixels in [{MIN_IMAGE_SIZE}, {MAX_IMAGE_SIZE}]"
-            )
+        counts = {"demos": (self.demos, "demo episode"), "rollouts": (self.rollouts, "rollout episode")}
+        check_generator_args(counts, self.seed, self.image_size)
 
 
 SPEC = {
