@@ -10,7 +10,7 @@ setup:
 # The embedded default: its data (200 mixed-quality rollouts + 100 expert episodes, no rendering) is made
 # first, then curate -> train -> evaluate, with a vanilla policy trained and evaluated beside the curated one.
 demo: setup
-	$(PY) -m sim_eval.maniskill.benchmark_data out=data/maniskill_mix rollouts=200 experts=100
+	$(PY) -m sim_eval.datagen.benchmark_data out=data/maniskill_mix rollouts=200 experts=100
 	$(PY) train.py
 
 # The curation benchmark (CPU-sized tab:libero): data, 6 methods x 3 seeds (two jobs at once), report.

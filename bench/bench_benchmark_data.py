@@ -3,7 +3,7 @@
     .venv/bin/python bench/bench_benchmark_data.py [--episodes 12] [--image-size 64]
 
 Simulates the same behaviour episodes (the benchmark's mix, the same seeds) twice in one process: state only
-(what `python -m sim_eval.maniskill.benchmark_data` does by default) and with the camera rendered at every
+(what `python -m sim_eval.datagen.benchmark_data` does by default) and with the camera rendered at every
 frame (its optional `render=true` pass), then projects the default 300 + 300 episodes both ways. Target
 (issue 12): the whole benchmark in 60 minutes on 2 cores, so generation must stay a few minutes.
 """
@@ -14,7 +14,7 @@ import argparse
 import logging
 import time
 
-from sim_eval.maniskill.benchmark_data import episode_seed, plan_for
+from sim_eval.datagen.benchmark_data import episode_seed, plan_for
 from sim_eval.maniskill.rollout import simulate_plan
 from sim_eval.maniskill.scene import make_env
 

@@ -19,8 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
+from sim_eval.datagen.lerobot_writer import write_dataset
 from sim_eval.maniskill.features import FPS
-from sim_eval.maniskill.lerobot_writer import write_dataset
 from sim_eval.maniskill.recording import render_main
 from sim_eval.maniskill.rollout import episode_seed, simulate_episode
 from sim_eval.maniskill.scene import make_env

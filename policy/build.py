@@ -26,12 +26,21 @@ from typing import Any
 import numpy as np
 
 from ars.common.errors import ArsError
-
-POLICIES: dict[str, Callable[..., Any]] = {}
+from ars.common.registry import Registry, UnknownName
 
 
 class PolicyConfigError(ArsError, ValueError):
-    pass
+    """Bad ``policy.*`` settings; the message names the key and what is accepted."""
+
+
+class UnknownPolicy(UnknownName, PolicyConfigError):
+    """A ``policy.name`` no builder is registered under; the message lists the known ones."""
+
+
+# name -> builder(horizon=, dims=, stats=, **policy.params) -> Built; a plugin adds one with @register(name)
+POLICIES: Registry[Callable[..., Any]] = Registry(
+    "policy", "policy.name", plural="policies", error=UnknownPolicy
+)
 
 
 @dataclass
@@ -45,11 +54,8 @@ class Built:
 
 
 def register(name: str) -> Callable:
-    def deco(fn: Callable) -> Callable:
-        POLICIES[name] = fn
-        return fn
-
-    return deco
+    """Decorator: register a policy builder under ``name`` (``policy.name``)."""
+    return POLICIES.register(name)
 
 
 def _action_steps(horizon: int, n_action_steps: int | None) -> int:
@@ -71,9 +77,7 @@ def camera_args(name: str, cameras: list[str]) -> dict[str, Any]:
     several (act), ``camera=`` for one that reads one (pi05); the builder's signature says which."""
     import inspect
 
-    if name not in POLICIES:
-        raise PolicyConfigError(f"unknown policy {name!r}; known policies: {', '.join(sorted(POLICIES))}")
-    takes = inspect.signature(POLICIES[name]).parameters
+    takes = inspect.signature(POLICIES.get(name)).parameters
     if "cameras" in takes:
         return {"cameras": list(cameras)}
     if "camera" in takes:
@@ -87,10 +91,9 @@ def camera_args(name: str, cameras: list[str]) -> dict[str, Any]:
 
 
 def build_policy(name: str, horizon: int, dims: dict[str, int], stats: dict, params: dict) -> Built:
-    if name not in POLICIES:
-        raise PolicyConfigError(f"unknown policy {name!r}; known policies: {', '.join(sorted(POLICIES))}")
+    builder = POLICIES.get(name)
     try:
-        return POLICIES[name](horizon=horizon, dims=dims, stats=stats, **params)
+        return builder(horizon=horizon, dims=dims, stats=stats, **params)
     except TypeError as e:
         raise PolicyConfigError(f"policy.params for {name!r}: {e}") from None
 

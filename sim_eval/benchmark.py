@@ -3,7 +3,7 @@
     python -m sim_eval.benchmark [out=outputs/benchmark] [methods=vanilla,...] [seeds=0,1,2] [bank=test]
         [dev=30 test=50] [launcher=local] [HYDRA_OVERRIDE ...]
 
-1. generates (or reuses) the data ``dataset.build`` names (``sim_eval.maniskill.benchmark_data``; 300
+1. generates (or reuses) the data ``dataset.build`` names (``sim_eval.datagen.benchmark_data``; 300
    rollouts and 300 expert episodes under ``<paths.data_dir>/benchmark``);
 2. runs ``python train.py -m experiment=maniskill_curation curation=<methods> seed=<seeds>`` (Hydra's joblib
    launcher: two jobs at once on one machine; ``launcher=slurm`` for a cluster) for the method x seed pairs
@@ -95,7 +95,7 @@ def main(argv: list[str] | None = None) -> int:
     from hydra.errors import HydraException
 
     from ars.common.config import compose
-    from sim_eval.maniskill.benchmark_data import BenchmarkArgs, build
+    from sim_eval.datagen.benchmark_data import BenchmarkArgs, build
 
     try:
         cfg = compose(["experiment=maniskill_curation", *overrides])

@@ -98,7 +98,7 @@ def run(cfg: DictConfig) -> tuple[Path, dict[str, Any], tuple[Path, Path] | None
         preflight(cfg)
     results: dict[str, Any] = {}
     if "curate" in cfg.stages and is_main:
-        from sim_eval import dataset_build
+        from sim_eval.datagen import dataset_build
 
         dataset_build.build(cfg)  # may point dataset roots at rendered copies: resolve after it
     if "evaluate" in cfg.stages and is_main:

@@ -5,7 +5,7 @@ non-square size (48 x 64, H x W), 15 fps, a 7-D state and a 7-D action, one inst
 ("fasten screw 1", "fasten screw 2", ...), no ``next.success`` and no ``privileged.*`` features.
 Outcomes come from a separate CSV (:func:`write_outcomes_csv`), as a lab would keep them. Frames are a
 moving square over a gradient (different per camera), deterministic from the seed. Nothing here uses
-the project's own writers (``sim_eval/dataset_writer.py``), so a reader that silently relies on them
+the project's own writers (``sim_eval/datagen/dataset_writer.py``), so a reader that silently relies on them
 fails on this data.
 """
 

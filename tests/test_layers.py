@@ -28,7 +28,11 @@ RANKS = {
     "ars": 7,  # the package docstring/API and the thin command lines at the top of ars/
     "ars.review": 7,  # the review web application (reads runs through ars.scoring)
     "policy": 8,
-    "sim_eval": 9,
+    "sim_eval": 9,  # scenes, evaluators, banks, aggregation, reports: never a generator
+    "sim_eval.datagen": 10,  # data generation (imports the scenes it records, never imported by them)
+    "sim_eval.pipeline": 11,  # the stages and the data step, below train.py
+    "sim_eval.benchmark": 11,  # the benchmark driver: data, then the grid of train.py jobs
+    "sim_eval.acceptance": 12,  # the GPU acceptance run: the pipeline's checks, then each real part
     "train": 10,  # the entry script (checked with bench/ by test_nothing_but_tests_imports_train)
 }
 # real_robot stands beside the others and may use only the utilities.
@@ -74,8 +78,8 @@ def _imports(name: str, path: Path) -> set[str]:
 
 def _layer(module: str) -> str:
     parts = module.split(".")
-    if parts[0] == "ars" and len(parts) > 1 and f"ars.{parts[1]}" in RANKS:
-        return f"ars.{parts[1]}"
+    if parts[0] in ("ars", "sim_eval") and len(parts) > 1 and f"{parts[0]}.{parts[1]}" in RANKS:
+        return f"{parts[0]}.{parts[1]}"
     return parts[0]
 
 

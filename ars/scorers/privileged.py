@@ -13,8 +13,9 @@ counted as reached while the object stays in hand (the target is flat on the tab
 onto it must not read as lost progress); D from the 3-D distance of the object's centre to the containment
 region (the goal disc's footprint at resting height, with a 1 cm downward tolerance) relative to reset.
 
-Multi-goal datasets (LIBERO, recorded by ``sim_eval.libero.collect``) carry ``privileged.goals`` instead,
-scored by :func:`ars.scorers.goal_progress.goals_progress`; the scorer picks whichever the dataset has.
+Multi-goal datasets (LIBERO, recorded by ``sim_eval.datagen.libero_collect``) carry ``privileged.goals``
+instead, scored by :func:`ars.scorers.goal_progress.goals_progress`; the scorer picks whichever the
+dataset has.
 """
 
 from __future__ import annotations

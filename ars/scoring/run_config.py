@@ -89,13 +89,13 @@ def require_built(cfg: CurateInputs) -> None:
         return
     if b.kind == "maniskill_demo":
         how = (
-            f"`python -m sim_eval.maniskill.generate out={b.out} demos={b.n_demos} rollouts={b.n_rollouts} "
+            f"`python -m sim_eval.datagen.demo_data out={b.out} demos={b.n_demos} rollouts={b.n_rollouts} "
             f"seed={b.seed} image_size={b.image_size}` (`python train.py dataset={cfg.dataset.name}` builds "
             "it before curating)"
         )
     else:
         how = (
-            f"`python -m sim_eval.maniskill.benchmark_data out={b.out} rollouts={b.n_rollouts} "
+            f"`python -m sim_eval.datagen.benchmark_data out={b.out} rollouts={b.n_rollouts} "
             f"experts={b.n_demos} seed={b.seed}` (`make demo` and `make benchmark` do)"
         )
     what = "other settings" if manifest.is_file() else "no manifest.json"

@@ -1,7 +1,7 @@
 # The curation benchmark's data (issue 12, `sec:bc` at CPU scale): behaviour rollouts of mixed quality from
 # sim_eval/maniskill/fault_mix.py and a pool of clean expert episodes (the expert-only reference row), simulated
 # without rendering. Generated beforehand, never inside a stage (make benchmark / make demo do it):
-#   python -m sim_eval.maniskill.benchmark_data out=data/benchmark rollouts=300 experts=300
+#   python -m sim_eval.datagen.benchmark_data out=data/benchmark rollouts=300 experts=300
 name: maniskill_benchmark
 camera: observation.images.main   # present only after `benchmark_data ... render=true`
 references: ${ars_root:}/configs/references/maniskill_demo.yaml   # text references for curation=ars_ref

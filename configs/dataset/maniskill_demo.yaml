@@ -1,6 +1,6 @@
 # Rendered ManiSkill data for ARS on video: a pick-and-place scene family, 20 clean expert demos and 40
 # mixed-quality rollouts (missed grasps, drops, pushes, pauses, regrasps), built by train.py's data step
-# before the curate stage (sim_eval/dataset_build.py), once.
+# before the curate stage (sim_eval/datagen/dataset_build.py), once.
 name: maniskill_demo
 camera: observation.images.main
 references: ${ars_root:}/configs/references/maniskill_demo.yaml   # text references for curation=ars_ref

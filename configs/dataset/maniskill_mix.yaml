@@ -1,7 +1,7 @@
 # The embedded default (make demo): the curation benchmark's data at demo size: 200 mixed-quality behaviour
 # rollouts (sim_eval/maniskill/fault_mix.py) and 100 clean expert episodes as the demo pool, simulated without
 # rendering. Generated before the run (make demo does it):
-#   python -m sim_eval.maniskill.benchmark_data out=data/maniskill_mix rollouts=200 experts=100
+#   python -m sim_eval.datagen.benchmark_data out=data/maniskill_mix rollouts=200 experts=100
 # For ARS on rendered video use dataset=maniskill_demo (20 demos + 40 rollouts rendered at 128 px).
 defaults:
   - maniskill_benchmark

@@ -1,6 +1,6 @@
 # @package _global_
 # The LIBERO-Long BC protocol (sec:bc, app:bc-training-evaluation) on a collected rollout dataset
-# (python -m sim_eval.libero.collect ... out=data/libero): H = 10, rollouts only, pi0.5, 30k gradient
+# (python -m sim_eval.datagen.libero_collect ... out=data/libero): H = 10, rollouts only, pi0.5, 30k gradient
 # steps, a checkpoint every 2k, each evaluated on libero_10 (10 tasks x 100 rollouts) by the evaluate
 # stage. The selection rule comes from the curation preset (vanilla: none, success_only, and the zero
 # threshold for every scorer preset), so one multirun gives the rows of tab:libero:

@@ -1,7 +1,7 @@
 """How a LIBERO run drives the simulator (``LiberoSettings``): the suite, rollouts per task, which tasks,
 the seed, the step cap, videos, camera size and Ray block size, checked once where they enter, and shared
-by the evaluation (``sim_eval.libero.evaluate``), the collection (``sim_eval.libero.collect``), the sweep
-and the train stage's evaluation. ``settings_args`` gives their command-line keys, so each command
+by the evaluation (``sim_eval.libero.evaluate``), the collection (``sim_eval.datagen.libero_collect``),
+the sweep and the train stage's evaluation. ``settings_args`` gives their command-line keys, so each command
 declares them once.
 """
 

@@ -29,7 +29,13 @@ class BankError(ArsError, ValueError):
     """A missing, malformed or mismatched bank; the message names the file and the fix."""
 
 
-def scene_settings(generator_version: int) -> dict:
+# The version of the benchmark data's generator (sim_eval.datagen.benchmark_data) that a bank's states are
+# drawn under: bump when the scene, the expert, the mix or the recording change what is produced. It lives
+# here, beside the banks, so the evaluator checks a bank without importing the generator.
+BENCHMARK_DATA_VERSION = 1
+
+
+def scene_settings(generator_version: int = BENCHMARK_DATA_VERSION) -> dict:
     """The settings a bank's states depend on (those of ``scene.make_env`` defaults)."""
     return {
         "env_id": "ArsPickPlace-v1",
@@ -90,7 +96,7 @@ def load_bank(path: Path, scene: dict | None = None) -> Bank:
     if not path.is_file():
         raise BankError(
             f"evaluation bank {path} not found; build it with "
-            "`python -m sim_eval.maniskill.benchmark_data out=DIR` (it writes DIR/banks/{dev,test}.json)"
+            "`python -m sim_eval.datagen.benchmark_data out=DIR` (it writes DIR/banks/{dev,test}.json)"
         )
     try:
         raw = json.loads(path.read_text())

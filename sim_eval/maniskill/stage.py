@@ -243,9 +243,8 @@ def eval_states(cfg: EvalInputs) -> tuple[list[tuple[int, int]], Any]:
     if not e.bank:
         return [(i, eval_seed(e.seed, i)) for i in range(e.n_episodes)], None
     from sim_eval.maniskill import banks
-    from sim_eval.maniskill.benchmark_data import GENERATOR_VERSION
 
-    bank = banks.load_bank(Path(e.bank), banks.scene_settings(GENERATOR_VERSION))
+    bank = banks.load_bank(Path(e.bank), banks.scene_settings())
     return list(zip(bank.ids, bank.seeds, strict=True)), bank
 
 

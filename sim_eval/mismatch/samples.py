@@ -42,7 +42,7 @@ class Sample:
 
 
 class Benchmark:
-    """A generated benchmark folder (``python -m sim_eval.mismatch.generate``)."""
+    """A generated benchmark folder (``python -m sim_eval.datagen.mismatch_data``)."""
 
     def __init__(self, root: Path, name: str = "mismatch"):
         from ars.data.lerobot_io import DatasetSpec, LeRobotEpisodes, OutcomeSpec
@@ -51,7 +51,7 @@ class Benchmark:
         if not (self.root / "pairs.parquet").is_file() or not (self.root / "dataset").is_dir():
             raise BenchmarkError(
                 f"{self.root} is not a generated benchmark (no pairs.parquet and dataset/); make one with "
-                f"`python -m sim_eval.mismatch.generate out={self.root} size=500`"
+                f"`python -m sim_eval.datagen.mismatch_data out={self.root} size=500`"
             )
         self.name = name
         self.pairs = pd.read_parquet(self.root / "pairs.parquet").sort_values("pair_id")

@@ -166,7 +166,7 @@ def test_bad_input_is_named(grid, tmp_path):
 
 
 def test_rendering_is_a_separate_replay_pass(tmp_path):
-    from sim_eval.maniskill.benchmark_data import BenchmarkArgs, build
+    from sim_eval.datagen.benchmark_data import BenchmarkArgs, build
 
     out = tmp_path / "data"
     args = dict(out=out, rollouts=2, experts=1, dev=1, test=1, progress=False)

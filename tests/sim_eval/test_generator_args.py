@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from sim_eval.maniskill.benchmark_data import BenchmarkArgs
-from sim_eval.maniskill.cli_args import ArgError, GenerateArgs, check_generator_args
+from sim_eval.datagen.benchmark_data import BenchmarkArgs
+from sim_eval.datagen.cli_args import ArgError, GenerateArgs, check_generator_args
 
 
 def test_limits_are_parameters():

@@ -120,8 +120,8 @@ def test_collect_records_a_lerobot_dataset_with_sim_state_and_resumes(tmp_path, 
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
     from tiny_libero_policy import save_tiny_act
 
-    from sim_eval.libero.collect import SIM_STATE_DIM
-    from sim_eval.libero.collect import main as collect
+    from sim_eval.datagen.libero_collect import SIM_STATE_DIM
+    from sim_eval.datagen.libero_collect import main as collect
 
     pm = save_tiny_act(tmp_path / "ckpt" / "pretrained_model")
     args = [

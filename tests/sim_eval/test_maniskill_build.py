@@ -8,11 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sim_eval.datagen.demo_data import build_demo_data, cache_path
+from sim_eval.datagen.lerobot_writer import SIDECAR_COLUMNS, read_sidecar
 from sim_eval.maniskill import rollout, scene
 from sim_eval.maniskill.episode_record import load_record
 from sim_eval.maniskill.features import lerobot_features
-from sim_eval.maniskill.generate import build_demo_data, cache_path
-from sim_eval.maniskill.lerobot_writer import SIDECAR_COLUMNS, read_sidecar
 
 # ManiSkill 3.0.1 calls np.isnan on torch tensors each step (a NumPy 2 deprecation, harmless here).
 pytestmark = [pytest.mark.sim, pytest.mark.filterwarnings("ignore:__array_wrap__:DeprecationWarning")]

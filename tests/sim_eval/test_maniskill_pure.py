@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sim_eval.datagen.cli_args import ArgError, parse_args
 from sim_eval.maniskill import ee_control, success
-from sim_eval.maniskill.cli_args import ArgError, parse_args
 from sim_eval.maniskill.episode_config import (
     MIN_GOAL_TRAVEL,
     MIN_OBJECT_GAP,
@@ -161,7 +161,7 @@ def test_cli_errors_name_the_key(argv: list[str], named: str) -> None:
 
 
 def test_cli_main_exits_with_a_one_line_error(capsys: pytest.CaptureFixture[str]) -> None:
-    from sim_eval.maniskill.generate import main
+    from sim_eval.datagen.demo_data import main
 
     assert main(["out=somewhere", "bogus=1"]) == 2
     err = capsys.readouterr().err.strip()
@@ -169,7 +169,7 @@ def test_cli_main_exits_with_a_one_line_error(capsys: pytest.CaptureFixture[str]
 
 
 def test_generator_names_its_cache_and_datasets() -> None:
-    from sim_eval.maniskill.generate import cache_path, dataset_paths
+    from sim_eval.datagen.demo_data import cache_path, dataset_paths
 
     out = Path("/x")
     assert dataset_paths(out) == {"demo": out / "maniskill_demos", "rollout": out / "maniskill_rollouts"}

@@ -12,7 +12,7 @@ pytestmark = [pytest.mark.sim, pytest.mark.filterwarnings("ignore:__array_wrap__
 
 @pytest.fixture(scope="module")
 def bench(tmp_path_factory):
-    from sim_eval.mismatch.generate import main
+    from sim_eval.datagen.mismatch_data import main
 
     out = tmp_path_factory.mktemp("mismatch")
     assert main([f"out={out}", "size=2", "image_size=64", "frames=16"]) == 0
@@ -20,7 +20,7 @@ def bench(tmp_path_factory):
 
 
 def test_generated_pairs_are_verified_and_resume(bench, capsys):
-    from sim_eval.mismatch.generate import main, pair_path
+    from sim_eval.datagen.mismatch_data import main, pair_path
 
     pairs = pd.read_parquet(bench / "pairs.parquet")
     assert pairs.pair_id.tolist() == [0, 1]
@@ -69,7 +69,7 @@ def test_scorers_are_evaluated_into_metrics_and_one_table(bench, tmp_path, capsy
     assert "| ars_sim_oracle |" in md and "| privileged |" in md
     assert main(["scorer=nope", *common]) == 2
     assert main(["scorer=privileged", f"data={tmp_path / 'none'}", f"out={out}"]) == 2
-    assert "python -m sim_eval.mismatch.generate" in capsys.readouterr().err
+    assert "python -m sim_eval.datagen.mismatch_data" in capsys.readouterr().err
 
 
 class TwoConventionsTestDouble:

@@ -15,7 +15,7 @@ from ars.common.config import REPO_ROOT
 def test_the_scripting_example_runs(tmp_path):
     out = tmp_path / "mix"
     gen = subprocess.run(
-        [sys.executable, "-m", "sim_eval.maniskill.benchmark_data", f"out={out}", "rollouts=3", "experts=1",
+        [sys.executable, "-m", "sim_eval.datagen.benchmark_data", f"out={out}", "rollouts=3", "experts=1",
          "dev=1", "test=1", "progress=false"],
         capture_output=True, text=True, cwd=REPO_ROOT, timeout=600,
     )  # fmt: skip

@@ -19,7 +19,7 @@ from ars.common.cli_args import (
     split_own,
     split_parse,
 )
-from sim_eval.maniskill.cli_args import parse_args as maniskill_args
+from sim_eval.datagen.cli_args import parse_args as maniskill_args
 
 REPO = Path(__file__).resolve().parents[3]
 SPEC = {"a": Arg(int, 0, "a number"), "dry_run": Arg(bool, False, "only print")}

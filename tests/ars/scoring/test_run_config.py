@@ -21,7 +21,7 @@ def test_curate_stage_does_not_build_the_demo_data_and_names_the_command(tmp_pat
     with pytest.raises(FileNotFoundError) as e:
         stage_curate.run(cfg, tmp_path / "run")
     msg = str(e.value)
-    assert "no maniskill_demo data" in msg and "python -m sim_eval.maniskill.generate" in msg
+    assert "no maniskill_demo data" in msg and "python -m sim_eval.datagen.demo_data" in msg
     assert f"out={tmp_path / 'data' / 'maniskill_demo'}" in msg and "demos=20 rollouts=40" in msg
     assert not (tmp_path / "data").exists(), "the curate stage must not generate data"
 
@@ -42,7 +42,7 @@ def test_built_data_and_own_data_pass_the_check(tmp_path):
 
 
 def test_the_data_step_checks_benchmark_data_and_skips_own_data(tmp_path):
-    from sim_eval import dataset_build
+    from sim_eval.datagen import dataset_build
 
     with pytest.raises(FileNotFoundError, match="benchmark_data"):
         dataset_build.build(_cfg(tmp_path, "dataset=maniskill_mix"))

@@ -1,7 +1,7 @@
 """Data of the curation benchmark, generated before any stage runs: behaviour rollouts, the expert
 reference pool and the two evaluation banks.
 
-    python -m sim_eval.maniskill.benchmark_data out=data/benchmark [rollouts=300 experts=300 dev=30 test=50
+    python -m sim_eval.datagen.benchmark_data out=data/benchmark [rollouts=300 experts=300 dev=30 test=50
         seed=0 render=false image_size=64]
 
 Episodes are simulated without rendering (state-only policies and the privileged scorer need no pixels);
@@ -33,8 +33,8 @@ import numpy as np
 from ars.common import atomic
 from ars.common.cli_args import Arg, ArgError, parse
 from ars.common.progress import progress_bar
+from sim_eval.datagen.cli_args import check_generator_args
 from sim_eval.maniskill import banks
-from sim_eval.maniskill.cli_args import check_generator_args
 from sim_eval.maniskill.fault_mix import (
     DEFAULT_WEIGHTS,
     WAIT_UNTIL,
@@ -44,7 +44,7 @@ from sim_eval.maniskill.fault_mix import (
     scenario_segments,
 )
 
-GENERATOR_VERSION = 1  # bump when the scene, the expert, the mix or the recording change what is produced
+GENERATOR_VERSION = banks.BENCHMARK_DATA_VERSION  # bump it there (the evaluator reads it from banks)
 MANIFEST = "manifest.json"
 EPISODES_TABLE = "benchmark_episodes.parquet"
 KINDS = {
@@ -248,8 +248,8 @@ def _summary(table) -> dict:
 
 def build(a: BenchmarkArgs) -> dict:
     """Generate (or reuse) everything; returns the manifest."""
+    from sim_eval.datagen.lerobot_writer import write_dataset
     from sim_eval.maniskill.features import FPS
-    from sim_eval.maniskill.lerobot_writer import write_dataset
 
     out = Path(a.out)
     p = params(a)

@@ -1,7 +1,7 @@
 """Generate the semantic-mismatch benchmark (`app:semantic-mismatch-details`).
 
-    python -m sim_eval.mismatch.generate out=data/mismatch [size=500] [seed=0] [frames=32] [image_size=256]
-        [approach_threshold=0.08] [max_attempts=20]
+    python -m sim_eval.datagen.mismatch_data out=data/mismatch [size=500] [seed=0] [frames=32]
+        [image_size=256] [approach_threshold=0.08] [max_attempts=20]
 
 Each pair is one expert pick-and-place video in a randomised scene (table and floor appearance, lights,
 camera jitter) with two of the 25 object types, verified from privileged state (expert success, the
@@ -165,7 +165,7 @@ def build(a: dict) -> dict:
         finally:
             env.close()
     t1 = time.perf_counter()
-    from sim_eval.maniskill.lerobot_writer import write_dataset
+    from sim_eval.datagen.lerobot_writer import write_dataset
     from sim_eval.mismatch.simulate import EXTRA_FEATURES
 
     extra = {
@@ -205,7 +205,7 @@ SPEC = {
 
 
 def main(argv: list[str]) -> int:
-    a = parse_or_exit(argv, SPEC, "python -m sim_eval.mismatch.generate out=DIR [size=500] [...]")
+    a = parse_or_exit(argv, SPEC, "python -m sim_eval.datagen.mismatch_data out=DIR [size=500] [...]")
     if a["size"] < 1 or a["frames"] < 2 or a["max_attempts"] < 1 or a["approach_threshold"] < 0:
         print(
             "error: need size >= 1, frames >= 2, max_attempts >= 1, approach_threshold >= 0", file=sys.stderr

@@ -3,9 +3,9 @@ render the camera frames a visual scorer needs when the data was simulated witho
 
 ``dataset.build.kind=maniskill_demo`` is rendered ManiSkill data built on first use (seeded, resumable,
 reused when its manifest matches); ``maniskill_benchmark`` is generated beforehand as its own step
-(``python -m sim_eval.maniskill.benchmark_data``), so here it is only checked, and when the chosen scorer
+(``python -m sim_eval.datagen.benchmark_data``), so here it is only checked, and when the chosen scorer
 reads video (ARS, GVL, TOPReward) the episodes it will score are rendered once
-(:mod:`sim_eval.maniskill.frames_on_demand`) and the run reads those datasets from then on; ``none`` is
+(:mod:`sim_eval.datagen.frames_on_demand`) and the run reads those datasets from then on; ``none`` is
 the user's own data. It runs before the curate stage, which only reads.
 """
 
@@ -25,7 +25,7 @@ def build(cfg: Any) -> dict[str, str] | None:
     for benchmark data that is not generated."""
     b = cfg.dataset.build
     if b.kind == "maniskill_demo":
-        from sim_eval.maniskill.generate import build_demo_data
+        from sim_eval.datagen.demo_data import build_demo_data
 
         paths = build_demo_data(
             Path(b.out), b.n_demos, b.n_rollouts, b.seed, b.image_size, progress=cfg.progress_bars
@@ -39,7 +39,7 @@ def build(cfg: Any) -> dict[str, str] | None:
     kinds = _kinds_to_render(cfg)
     if not kinds:
         return None
-    from sim_eval.maniskill.frames_on_demand import ensure_rendered
+    from sim_eval.datagen.frames_on_demand import ensure_rendered
 
     roots = ensure_rendered(
         Path(b.out), kinds, b.image_size, progress=cfg.progress_bars, log=log.info, workers=b.render_workers
@@ -55,7 +55,7 @@ def build(cfg: Any) -> dict[str, str] | None:
 
 def _kind_of(cfg: Any, entry: Any) -> str | None:
     """``rollout`` / ``expert`` for a dataset entry that is one of the benchmark data's folders."""
-    from sim_eval.maniskill.benchmark_data import KINDS
+    from sim_eval.datagen.benchmark_data import KINDS
 
     out = Path(cfg.dataset.build.out).resolve()
     for kind, (folder, _) in KINDS.items():

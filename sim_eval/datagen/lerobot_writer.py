@@ -53,7 +53,7 @@ def write_dataset(
     """(Re)write the dataset at ``root`` from ``records`` (a partial dataset there is deleted first);
     ``extra_features`` are LeRobot feature specs recorded beside the demo data's. ``image_size`` None:
     episodes simulated without rendering, written without the camera video."""
-    from sim_eval.dataset_writer import create_dataset
+    from sim_eval.datagen.dataset_writer import create_dataset
 
     root = Path(root)
     features = {**lerobot_features(image_size or 32), **(extra_features or {})}

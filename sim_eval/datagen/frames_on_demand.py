@@ -22,7 +22,7 @@ from pathlib import Path
 
 from ars.common import atomic
 from ars.common.errors import MissingInput
-from sim_eval.maniskill import benchmark_data as bd
+from sim_eval.datagen import benchmark_data as bd
 
 RENDER_VERSION = 1  # bump when what a rendered folder holds changes
 
@@ -168,9 +168,9 @@ def _limited(a: bd.BenchmarkArgs, kind: str, n: int) -> bd.BenchmarkArgs:
 
 
 def _write(out: Path, root: Path, repo_id: str, kind: str, n: int, image_size: int, progress: bool) -> None:
+    from sim_eval.datagen.lerobot_writer import write_dataset
     from sim_eval.maniskill.episode_record import load_record
     from sim_eval.maniskill.features import FPS
-    from sim_eval.maniskill.lerobot_writer import write_dataset
 
     records = (load_record(bd.cache_path(out, kind, i, rendered=True)) for i in range(n))
     write_dataset(records, root, repo_id, FPS, image_size, total=n, progress=progress)

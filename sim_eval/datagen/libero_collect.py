@@ -3,7 +3,7 @@ paper's LIBERO-Long offline data (`app:libero-long-details`): every task x N rol
 LeRobotDataset v3 with per-frame success and simulator state, plus ``ars_episodes.parquet`` (outcome per
 episode, task, init state, seed).
 
-    python -m sim_eval.libero.collect checkpoint=PATH/pretrained_model out=DIR [suite=libero_10]
+    python -m sim_eval.datagen.libero_collect checkpoint=PATH/pretrained_model out=DIR [suite=libero_10]
         [rollouts=10] [tasks=all] [seed=0] [max_steps=0] [image_size=256] [workers=1]
 
 Frames are what the policy saw (LeRobot's LIBERO processing: both cameras rotated 180 degrees, 8-D state
@@ -128,7 +128,7 @@ def _collect(job: ev.Job) -> Path:
 
 def write_dataset(cached: list[Path], root: Path, repo_id: str, image_size: int) -> Path:
     """(Re)write the LeRobotDataset at ``root`` from cached rollouts, with the per-episode sidecar."""
-    from sim_eval.dataset_writer import create_dataset
+    from sim_eval.datagen.dataset_writer import create_dataset
 
     feats = features(image_size)
     ds = create_dataset(root, repo_id, FPS, feats)
@@ -165,7 +165,7 @@ def main(argv: list[str] | None = None) -> int:
         "workers": Arg(int, 1, "worker processes"),
         "repo_id": Arg(str, "ars_learn/libero_rollouts", "dataset repo id"),
     }
-    a = parse_or_exit(argv, spec, "python -m sim_eval.libero.collect checkpoint=PATH out=DIR [...]")
+    a = parse_or_exit(argv, spec, "python -m sim_eval.datagen.libero_collect checkpoint=PATH out=DIR [...]")
     ckpt, out = Path(a["checkpoint"]), Path(a["out"])
     problem = ev.checkpoint_problem(ckpt)
     if problem:

@@ -1,6 +1,6 @@
 """Build the embedded ManiSkill demo data: clean demos and fault-injected rollouts as LeRobot datasets.
 
-    python -m sim_eval.maniskill.generate out=DIR demos=20 rollouts=40 seed=0 [image_size=128]
+    python -m sim_eval.datagen.demo_data out=DIR demos=20 rollouts=40 seed=0 [image_size=128]
 
 Layout under ``out``: ``maniskill_demos/`` and ``maniskill_rollouts/`` (LeRobotDataset v3, each with
 ``ars_episodes.parquet``), ``.episodes/<source>_<i>.npz`` (the resumable per-episode cache) and
@@ -20,7 +20,7 @@ from pathlib import Path
 
 from ars.common.atomic import write_json
 from ars.common.progress import progress_bar
-from sim_eval.maniskill.cli_args import ArgError, GenerateArgs, parse_args
+from sim_eval.datagen.cli_args import ArgError, GenerateArgs, parse_args
 from sim_eval.maniskill.episode_record import EpisodeRecord, load_record, save_record
 from sim_eval.maniskill.features import FPS
 
@@ -106,7 +106,7 @@ def _records(out_dir: Path, source: str, n: int) -> Iterator[EpisodeRecord]:
 
 
 def _summary(out_dir: Path, args: GenerateArgs) -> dict:
-    from sim_eval.maniskill.lerobot_writer import read_sidecar
+    from sim_eval.datagen.lerobot_writer import read_sidecar
 
     summary: dict = {}
     for source, path in dataset_paths(out_dir).items():
@@ -150,7 +150,7 @@ def build_demo_data(
     _prepare_cache(out_dir, args)
     timings = simulate_missing(out_dir, args)
     t1 = time.perf_counter()
-    from sim_eval.maniskill.lerobot_writer import write_dataset
+    from sim_eval.datagen.lerobot_writer import write_dataset
 
     counts = {"demo": args.demos, "rollout": args.rollouts}
     for source, (_folder, repo_id) in DATASETS.items():
