@@ -19,17 +19,10 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
-from ars.common.config import ConfigError
+from ars.common.config import STAGES, ConfigError
 from ars.common.errors import ArsError
-from ars.common.registry import Registry
 
 log = logging.getLogger("ars_learn")
-
-# name -> run(cfg, run_dir) -> the stage's report entry, run in the order cfg.stages lists them
-STAGES: Registry[Any] = Registry("stage", "stages")
-STAGES.register("curate", lazy="ars.scoring.stage_curate:run")
-STAGES.register("train", lazy="policy.stage_train:run")
-STAGES.register("evaluate", lazy="sim_eval.stage_evaluate:run")
 
 
 def validate(cfg: DictConfig) -> None:
@@ -37,9 +30,7 @@ def validate(cfg: DictConfig) -> None:
     stages that run); raise ConfigError naming the key."""
     from ars.scoring import run_config as curation_config
 
-    curation_config.validate(cfg)
-    for name in cfg.stages:
-        STAGES.check(name)
+    curation_config.validate(cfg)  # with the keys every run has: stages are checked against STAGES
     if "train" in cfg.stages:
         from policy import run_config as train_config
 

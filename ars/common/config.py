@@ -16,9 +16,16 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, OmegaConf
 
 from ars.common.errors import ArsError
+from ars.common.registry import Registry
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
-STAGES = ("curate", "train", "evaluate")
+# The stages a run may list (`stages`): name -> run(cfg, run_dir) -> the stage's report entry. The
+# targets are named like Hydra's ``_target_`` strings (imported only when the stage runs), so the registry,
+# the one source of the stage names, sits with the schema that checks ``stages``.
+STAGES: Registry[Any] = Registry("stage", "stages")
+STAGES.register("curate", lazy="ars.scoring.stage_curate:run")
+STAGES.register("train", lazy="policy.stage_train:run")
+STAGES.register("evaluate", lazy="sim_eval.stage_evaluate:run")
 
 
 class ConfigError(ArsError, ValueError):
@@ -285,9 +292,9 @@ def validate_run(cfg: Any) -> None:
         )
     stages = list(cfg.stages)
     if not stages:
-        raise ConfigError(f"stages is empty; give some of: {', '.join(STAGES)}")
+        raise ConfigError(f"stages is empty; give some of: {', '.join(STAGES.names())}")
     for s in stages:
-        check_choice("stages", s, STAGES)
+        check_choice("stages", s, STAGES.names())
     if len(set(stages)) != len(stages):
         raise ConfigError(f"stages lists a stage twice: {stages}")
     if cfg.baseline not in (None, "vanilla"):

@@ -59,11 +59,18 @@ def test_from_command_line_keys():
     assert parse_tasks("all") is None
 
 
-@pytest.mark.parametrize("command", ["evaluate", "collect", "sweep"])
+COMMANDS = {
+    "evaluate": "sim_eval.libero.evaluate",
+    "collect": "sim_eval.datagen.libero_collect",
+    "sweep": "sim_eval.libero.sweep",
+}
+
+
+@pytest.mark.parametrize("command", list(COMMANDS))
 def test_each_command_prints_a_bad_setting_as_one_error_line(tmp_path, capsys, command):
     import importlib
 
-    main = importlib.import_module(f"sim_eval.libero.{command}").main
+    main = importlib.import_module(COMMANDS[command]).main
     (tmp_path / "config.json").write_text("{}")  # a checkpoint folder as far as the argument check goes
     first = (
         [f"runs={tmp_path}", f"results={tmp_path / 'r'}"]

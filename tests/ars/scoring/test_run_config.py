@@ -28,7 +28,7 @@ def test_curate_stage_does_not_build_the_demo_data_and_names_the_command(tmp_pat
 
 def test_missing_benchmark_data_names_its_generator(tmp_path):
     cfg = _cfg(tmp_path, "dataset=maniskill_mix")
-    with pytest.raises(FileNotFoundError, match=r"sim_eval\.maniskill\.benchmark_data .*rollouts=200"):
+    with pytest.raises(FileNotFoundError, match=r"sim_eval\.datagen\.benchmark_data .*rollouts=200"):
         run_config.require_built(cfg)
 
 
