@@ -85,7 +85,7 @@ class DatasetCfg:
 
 @dataclass
 class ScorerCfg:
-    name: str = MISSING
+    name: str = MISSING  # a name of ars.scorers.SCORERS, or none
     params: dict[str, Any] = field(default_factory=dict)
 
 
@@ -93,7 +93,7 @@ class ScorerCfg:
 class CurationCfg:
     name: str = MISSING
     scorer: ScorerCfg = field(default_factory=ScorerCfg)
-    rule: str = "zero"  # none | success_only | zero | stage | random_keep
+    rule: str = "zero"  # a name of ars.curation.rule_config.RULES (none, success_only, zero, stage, ...)
     horizon: int = 10
     bins: int = 8
     alpha: float = 0.3
@@ -140,7 +140,7 @@ class RayCfg:
 
 @dataclass
 class PolicyCfg:
-    name: str = "act_small"
+    name: str = "act_small"  # a name of policy.build.POLICIES
     inputs: str = "state"  # state (robot + environment state) | image (scorer camera + robot state)
     params: dict[str, Any] = field(default_factory=dict)
     state_key: str = "observation.state"
@@ -202,7 +202,7 @@ class RealRobotEvalCfg:
 
 @dataclass
 class EvalCfg:
-    kind: str = "maniskill"  # maniskill (the embedded demo scene) | libero | real_robot (writes the session)
+    kind: str = "maniskill"  # a name of sim_eval.stage_evaluate.EVAL_KINDS: maniskill, libero, real_robot
     libero: LiberoEvalCfg = field(default_factory=LiberoEvalCfg)
     real_robot: RealRobotEvalCfg = field(default_factory=RealRobotEvalCfg)
     n_episodes: int = 10
