@@ -22,6 +22,7 @@ RANKS = {
     "ars.harness": 2,
     "ars.curation": 2,
     "ars.agent": 3,
+    "ars.distill": 3,  # the causal progress model (a LeRobot reward model): common, data, metrics only
     "ars.scorers": 4,
     "ars.reports": 5,
     "ars.scoring": 6,
@@ -33,11 +34,13 @@ RANKS = {
     "sim_eval.pipeline": 11,  # the stages and the data step, below train.py
     "sim_eval.benchmark": 11,  # the benchmark driver: data, then the grid of train.py jobs
     "sim_eval.acceptance": 12,  # the GPU acceptance run: the pipeline's checks, then each real part
-    "train": 10,  # the entry script (checked with bench/ by test_nothing_but_tests_imports_train)
+    "bench": 13,  # benchmarks may import every package, never train
+    "train": 14,  # the entry script, on top: only tests import it
 }
 # real_robot stands beside the others and may use only the utilities.
 REAL_ROBOT_MAY_IMPORT = ("ars.common", "real_robot")
-# ... and only the real-robot evaluator (eval.kind=real_robot writes the trial session) imports it.
+# ... and only the real-robot evaluator (eval.kind=real_robot writes the trial session) imports it (and
+# bench/, which measures the trial store).
 REAL_ROBOT_IMPORTED_BY = ("sim_eval.real_robot_session",)
 
 
@@ -84,7 +87,7 @@ def _layer(module: str) -> str:
 
 
 def test_no_module_imports_a_layer_above_its_own():
-    mods = _modules()
+    mods = {**_modules(), **_entry_and_bench()}
     wrong = []
     for name, path in sorted(mods.items()):
         mine = _layer(name)
@@ -94,7 +97,7 @@ def test_no_module_imports_a_layer_above_its_own():
                 if not dep.startswith(REAL_ROBOT_MAY_IMPORT):
                     wrong.append(f"{name} -> {dep} (real_robot may import only ars.common)")
             elif theirs == "real_robot":
-                if name not in REAL_ROBOT_IMPORTED_BY:
+                if name not in REAL_ROBOT_IMPORTED_BY and not name.startswith("bench."):
                     wrong.append(f"{name} -> {dep} (only {REAL_ROBOT_IMPORTED_BY} import real_robot)")
             elif theirs != mine and RANKS[theirs] >= RANKS[mine]:
                 wrong.append(f"{name} [{mine}] -> {dep} [{theirs}]")
