@@ -18,8 +18,8 @@ benchmark: setup
 	OMP_NUM_THREADS=1 $(PY) -m sim_eval.benchmark
 
 # Two test processes (pytest-xdist), one test file each at a time: module fixtures are built once, and the
-# many tests that wait on subprocesses, servers or simulators overlap (903 tests: 11.2-13.0 min on 2 cores from a fresh
-# clone, 14.0-17.2 min with setup; serially, 830 tests took 15-16 min).
+# many tests that wait on subprocesses, servers or simulators overlap (1,095 tests: 15.5 min on 2 cores from a
+# fresh clone with a CPU-bound job beside it, 2026-12-24; 1,046 tests took 11.5 min on 2 idle cores, 2026-12-19).
 test: setup
 	$(PY) -m pytest -n 2 --dist loadfile
 
