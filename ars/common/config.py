@@ -1,9 +1,10 @@
 """Typed schemas of the Hydra config tree, composing it, and the checks every run shares.
 
 Hydra merges the YAML files under ``configs/`` into :class:`Config`, which rejects unknown keys and wrong
-types. Values are checked where they are used: :func:`validate_run` here (keys every run has), and each
-stage's own ``validate`` (``ars.scoring.run_config``, ``policy.run_config``, ``sim_eval.run_config``),
-all raising :class:`ConfigError` naming the key.
+types. Values are checked once, before anything runs (``sim_eval.pipeline.validate`` calls them all):
+:func:`validate_run` here (keys every run has) and each group's ``validate`` (``ars.scoring.run_config``,
+``policy.run_config``, ``sim_eval.run_config``), all raising :class:`ConfigError` naming the key. This
+module also holds ``STAGES``, the registry of the stages.
 """
 
 from __future__ import annotations
@@ -283,7 +284,7 @@ def missing_keys(node: Any, prefix: str = "") -> list[str]:
 
 def validate_run(cfg: Any) -> None:
     """Check the keys every run has (no ``???`` left, ``stages``, ``baseline``); raise ConfigError naming
-    the key. Each stage checks its own part (``train.py``'s ``validate`` runs them all)."""
+    the key. Each stage checks its own part (``sim_eval.pipeline.validate`` runs them all)."""
     missing = missing_keys(cfg)
     if missing:
         example = missing[0].replace("[", ".").replace("]", "")  # Hydra's override syntax for list items
