@@ -3,19 +3,21 @@
 Layers: ``ars.common`` (utilities every package may import) < the rest of ``ars`` < ``policy`` <
 ``sim_eval``; ``real_robot`` uses only ``ars.common``; ``train.py`` sits on top. Nothing in ``ars``
 imports ``policy``, ``sim_eval`` or ``real_robot``. Inside ``ars`` the subpackages form ranks,
-``common`` < ``data``, ``metrics``, ``vlm`` < ``harness``, ``curation`` < ``agent`` < ``scorers`` <
-``reports`` < ``scoring``: a subpackage imports itself and lower ranks only, never a sibling of its own
-rank (``tests/test_layers.py`` checks every import):
+``common`` < ``data``, ``metrics``, ``vlm`` < ``harness``, ``curation`` < ``agent``, ``distill`` <
+``scorers`` < ``reports`` < ``scoring``: a subpackage imports itself and lower ranks only, never a
+sibling of its own rank (``tests/test_layers.py`` checks every import):
 
-- ``common``: config schemas and composing, CLI arguments, atomic writes, progress-bar pacing.
+- ``common``: config schemas and composing (and the ``STAGES`` registry), the error family (``ArsError``),
+  the registry style, stage inputs, CLI arguments, atomic writes, progress-bar pacing.
 - ``data``: trajectories, progress curves, episode scores, progress and candidate tables, and LeRobot
-  dataset access (``data.lerobot_io``, the only module of ``ars`` that imports lerobot).
+  dataset access (``data.lerobot_io``; with ``distill``, the only parts of ``ars`` that import lerobot).
 - ``metrics``: reward-quality metrics (pure). ``vlm``: the OpenAI-compatible client, the only code that
   talks to the network, and the endpoint preflight.
 - ``harness``: the ARS harness (timeline, evidence, checks, progress state, tools; pure).
 - ``curation``: selection rules over progress curves (pure) and ``python -m ars.curation``.
 - ``agent``: the ARS agents: a session over the harness, the tool-calling loop, prompts, media
-  retention, references.
+  retention, references. ``distill``: the small causal progress model (a LeRobot reward model,
+  ``ars_progress``, on torch) and its online stepper.
 - ``scorers``: the scorer role and its registry (ARS, privileged, GVL, TOPReward, external curves, the
   simulator-oracle test double). ``reports``: plots, timeline views, usage tables, the run report.
 - ``scoring``: batch scoring (leases, score cache), the curate stage and the run-config checks of the
