@@ -18,8 +18,8 @@ benchmark: setup
 	OMP_NUM_THREADS=1 $(PY) -m sim_eval.benchmark
 
 # Two test processes (pytest-xdist), one test file each at a time: module fixtures are built once, and the
-# many tests that wait on subprocesses, servers or simulators overlap (1,095 tests: 15.5 min on 2 cores from a
-# fresh clone with a CPU-bound job beside it, 2026-12-24; 1,046 tests took 11.5 min on 2 idle cores, 2026-12-19).
+# many tests that wait on subprocesses, servers or simulators overlap (1,138 tests: 14.4 min on 2 idle cores,
+# 2026-12-24; 15.5-15.8 min from a fresh clone, setup included).
 test: setup
 	$(PY) -m pytest -n 2 --dist loadfile
 
