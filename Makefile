@@ -19,7 +19,7 @@ benchmark: setup
 
 # Two test processes (pytest-xdist), one test file each at a time: module fixtures are built once, and the
 # many tests that wait on subprocesses, servers or simulators overlap (1,138 tests: 14.4 min on 2 idle cores,
-# 2026-12-24; 15.5-15.8 min from a fresh clone, setup included).
+# 2026-12-24; 15.8 min in a fresh clone, before its caches were warm).
 test: setup
 	$(PY) -m pytest -n 2 --dist loadfile
 
