@@ -79,13 +79,14 @@ def child_ours(a: dict, workers: int) -> dict:
 
 def child_ray(a: dict) -> dict:
     from ars.common.config import compose
-    from sim_eval.libero.checkpoint_eval import CheckpointEval, Settings
+    from sim_eval.libero.checkpoint_eval import CheckpointEval
     from sim_eval.libero.ray_sweep import run_all
+    from sim_eval.libero.settings import LiberoSettings
     from sim_eval.libero.suites import get_suite
 
     ray_cfg = compose(["ray.local_cpus=2", "ray.eval.actors=2", "ray.eval.num_cpus=1"]).ray
     t0 = time.perf_counter()
-    settings = Settings(
+    settings = LiberoSettings(
         get_suite("libero_10"), a["rollouts"], [a["task"]], 1000, a["max_steps"], 0, a["image_size"],
         block=max(1, -(-a["rollouts"] // 2)),
     )  # fmt: skip

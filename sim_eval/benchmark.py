@@ -21,7 +21,7 @@ import sys
 import time
 from pathlib import Path
 
-from ars.common.cli_args import Arg, ArgError, parse, split_own
+from ars.common.cli_args import Arg, ArgError, int_list, parse, split_own
 from sim_eval.benchmark_report import METHODS
 
 OWN = {
@@ -62,16 +62,6 @@ def groups(jobs: list[tuple[str, int]]) -> list[tuple[list[str], list[int]]]:
     return [(ms, list(ss)) for ss, ms in grids.items()]
 
 
-def _ints(raw: str, key: str) -> list[int]:
-    try:
-        out = [int(x) for x in raw.split(",") if x.strip()]
-    except ValueError:
-        raise ArgError(f"{key}={raw!r}: use comma-separated integers, e.g. {key}=0,1,2") from None
-    if not out or any(x < 0 for x in out):
-        raise ArgError(f"{key}={raw!r}: need at least one non-negative integer")
-    return out
-
-
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     own_raw, overrides = split_own(argv, tuple(OWN))
@@ -81,7 +71,7 @@ def main(argv: list[str] | None = None) -> int:
         unknown = sorted(set(methods) - set(METHODS))
         if unknown or not methods:
             raise ArgError(f"methods: unknown {unknown or methods}; known methods: {', '.join(METHODS)}")
-        seeds = _ints(a["seeds"], "seeds")
+        seeds = int_list("seeds", a["seeds"], minimum=0)
         if a["bank"] not in ("dev", "test"):
             raise ArgError(f"bank={a['bank']!r}: choose dev or test")
         if a["launcher"] not in ("local", "slurm"):

@@ -55,7 +55,7 @@ def preflight(cfg: DictConfig) -> None:
         from ars.scoring.executor import check_endpoints
         from ars.scoring.run_config import scorer_params
 
-        check_endpoints(make_scorer(cfg.curation.scorer.name, **scorer_params(cfg)))
+        check_endpoints(make_scorer(c.scorer.name, **scorer_params(cfg)))
 
 
 def shared_run_dir(cfg: DictConfig) -> tuple[Path, bool]:

@@ -1,6 +1,5 @@
 """The evaluate stage: the evaluation kinds (``eval.kind``) and what each one reads of the ``eval`` group.
 
-
 Each kind is a module with ``run(cfg, run_dir) -> dict`` (the evaluate stage's report entry), imported
 when the stage runs, a light check of its keys (:func:`validate`, with the rest of the config, before
 anything runs) and a check of its input files (:func:`check_inputs`, after the data step, which may
@@ -21,18 +20,15 @@ from ars.common.registry import Registry
 
 @dataclass(frozen=True)
 class EvalKind:
-    """An evaluator: ``module`` has ``run(cfg, run_dir)``; ``validate(cfg)`` checks its keys (no simulator
-    is imported); ``inputs(cfg)`` loads its input files (None: it has none); ``unused`` are the optional
-    ``eval.*`` keys it never reads, refused when not null."""
+    """An evaluator: ``module`` has ``run(cfg, run_dir)``; ``validate(cfg)`` checks its own keys (no
+    simulator is imported; None: the group's common checks in ``sim_eval.run_config`` cover them);
+    ``inputs(cfg)`` loads its input files (None: it has none); ``unused`` are the optional ``eval.*`` keys
+    it never reads, refused when not null."""
 
     module: str
-    validate: Callable[[Any], None]
+    validate: Callable[[Any], None] | None = None
     inputs: Callable[[Any], None] | None = None
     unused: tuple[str, ...] = ()
-
-
-def _maniskill(cfg: Any) -> None:
-    """The ManiSkill keys are checked by the group's common checks (sim_eval.run_config)."""
 
 
 def _maniskill_inputs(cfg: Any) -> None:
@@ -43,13 +39,13 @@ def _maniskill_inputs(cfg: Any) -> None:
 
 
 def _libero(cfg: Any) -> None:
+    from sim_eval.libero.settings import from_eval
+
+    from_eval(cfg.eval)  # suite, tasks, rollouts, steps, videos, image size, block: checked by the settings
     lib = cfg.eval.libero
-    for key in ("rollouts", "workers", "block", "image_size", "every"):
+    for key in ("workers", "every"):  # the stage's own keys, not the simulator's settings
         if lib[key] < 1:
             raise ConfigError(f"eval.libero.{key} must be >= 1, got {lib[key]}")
-    for key in ("max_steps", "videos"):
-        if lib[key] < 0:
-            raise ConfigError(f"eval.libero.{key} must be >= 0, got {lib[key]}")
 
 
 def _real_robot(cfg: Any) -> None:
@@ -59,7 +55,7 @@ def _real_robot(cfg: Any) -> None:
 
 
 EVAL_KINDS: Registry[EvalKind] = Registry("evaluation kind", "eval.kind")
-EVAL_KINDS.register("maniskill", EvalKind("sim_eval.maniskill.stage", _maniskill, _maniskill_inputs))
+EVAL_KINDS.register("maniskill", EvalKind("sim_eval.maniskill.stage", inputs=_maniskill_inputs))
 EVAL_KINDS.register(
     "libero",
     EvalKind("sim_eval.libero.stage", _libero, unused=("bank", "results")),  # eval.libero.results instead
@@ -81,7 +77,8 @@ def validate(cfg: Any) -> None:
                 f"eval.{key}={e[key]!r} is not read by eval.kind={e.kind} (only by {readers}); "
                 f"remove it{hint}"
             )
-    kind.validate(cfg)
+    if kind.validate is not None:
+        kind.validate(cfg)
 
 
 def check_inputs(cfg: Any) -> None:

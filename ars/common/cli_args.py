@@ -48,6 +48,19 @@ def parse_bool(key: str, raw: str) -> bool:
     )
 
 
+def int_list(key: str, raw: str, minimum: int | None = None, example: str = "0,1,2") -> list[int]:
+    """``key=1,2,3`` -> [1, 2, 3]: at least one integer, each >= ``minimum`` when given; else ArgError
+    naming the key, the value and an ``example``."""
+    try:
+        out = [int(x) for x in raw.split(",") if x.strip()]
+    except ValueError:
+        raise ArgError(f"{key}={raw!r}: use comma-separated integers, e.g. {key}={example}") from None
+    if not out or (minimum is not None and any(x < minimum for x in out)):
+        floor = "" if minimum is None else f" >= {minimum}"
+        raise ArgError(f"{key}={raw!r}: need at least one integer{floor}, e.g. {key}={example}")
+    return out
+
+
 def _convert(key: str, raw: str, spec: Arg) -> Any:
     if spec.type is bool:
         return parse_bool(key, raw)

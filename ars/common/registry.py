@@ -12,7 +12,7 @@ the single source of its names and of every subset of them. Asking for an unknow
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
 
@@ -82,10 +82,6 @@ class Registry[T]:
         """Known names in registration order; with ``tag``, only the entries carrying it."""
         return tuple(n for n, e in self._entries.items() if tag is None or tag in e.tags)
 
-    def has_tag(self, name: str, tag: str) -> bool:
-        self.check(name)
-        return tag in self._entries[name].tags
-
     def check(self, name: Any) -> str:
         """``name`` if it is registered, else :class:`UnknownName` naming the key and the choices."""
         if not isinstance(name, str) or name not in self._entries:
@@ -129,8 +125,3 @@ class Registry[T]:
 
     def __repr__(self) -> str:
         return f"Registry({self.what!r}: {', '.join(self._entries)})"
-
-
-def call(registry: Registry[Callable[..., Any]], name: str, *args: Any, **kwargs: Any) -> Any:
-    """``registry.get(name)(*args, **kwargs)``: the common use of a registry of functions."""
-    return registry.get(name)(*args, **kwargs)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ars.common.cli_args import Arg, parse, parse_or_exit
+from ars.common.cli_args import Arg, int_list, parse, parse_or_exit
 from ars.common.errors import ArsError
 
 USAGE = (
@@ -46,18 +46,6 @@ SPEC = {
 }
 
 
-def _ints(key: str, text: str) -> tuple[int, ...]:
-    from ars.common.cli_args import ArgError
-
-    try:
-        values = tuple(int(v) for v in text.split(",") if v.strip())
-    except ValueError:
-        values = ()
-    if not values:
-        raise ArgError(f"{key}={text!r}: give comma-separated whole numbers, e.g. {key}=16,32")
-    return values
-
-
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if any(a in ("-h", "--help") for a in argv):
@@ -81,9 +69,9 @@ def main(argv: list[str] | None = None) -> int:
                 image_size=a["image_size"],
                 frame_stack=a["frame_stack"],
                 ensemble=a["ensemble"],
-                conv_channels=_ints("channels", a["channels"]),
+                conv_channels=tuple(int_list("channels", a["channels"], example="16,32")),
                 width=a["width"],
-                head_hidden=_ints("hidden", a["hidden"]),
+                head_hidden=tuple(int_list("hidden", a["hidden"], example="128,128")),
             ),
             train=TrainSettings(
                 steps=a["steps"],

@@ -29,9 +29,9 @@ _NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
 
 def uses_vlm(scorer: str) -> bool:
     """Whether scorer ``scorer`` queries the endpoint of the top-level ``vlm`` group (its registry tag)."""
-    from ars.scorers import SCORERS
+    from ars.scorers import vlm_scorers
 
-    return scorer in SCORERS and SCORERS.has_tag(scorer, "vlm")
+    return scorer in vlm_scorers()
 
 
 def frames_needed(cfg: CurateInputs) -> bool:

@@ -1,5 +1,5 @@
-"""What a sweep evaluates (``Settings``, i.e. ``sim_eval.libero.settings.LiberoSettings``; one
-``CheckpointEval`` per checkpoint), and the local way to evaluate one (``evaluate_local``);
+"""What a sweep evaluates (``sim_eval.libero.settings.LiberoSettings``; one ``CheckpointEval`` per
+checkpoint), and the local way to evaluate one (``evaluate_local``);
 ``sim_eval.libero.ray_sweep`` evaluates the same items on Ray."""
 
 from __future__ import annotations
@@ -8,8 +8,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from sim_eval.libero.settings import LiberoSettings
-
-Settings = LiberoSettings  # the name the stage and the Ray sweep use
 
 
 @dataclass(frozen=True)
@@ -33,7 +31,7 @@ class CheckpointEval:
 
 
 def evaluate_local(
-    item: CheckpointEval, s: Settings, workers: int, progress: bool = True
+    item: CheckpointEval, s: LiberoSettings, workers: int, progress: bool = True
 ) -> tuple[dict, Path]:
     """(result, path) of ``item`` evaluated by local worker processes (``evaluate_checkpoint``)."""
     from sim_eval.libero.evaluate import evaluate_checkpoint

@@ -18,9 +18,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from sim_eval.libero.checkpoint_eval import CheckpointEval, Settings
+from sim_eval.libero.checkpoint_eval import CheckpointEval
 from sim_eval.libero.evaluate import finished_result, plan, result_path, write_result
 from sim_eval.libero.ray_eval import EvalActor, blocks_of
+from sim_eval.libero.settings import LiberoSettings
 from sim_eval.ray_pool import CheckpointsFailed, RayEvaluator
 
 
@@ -46,7 +47,10 @@ class RaySweep:
     with its number of rollouts (a progress bar)."""
 
     def __init__(
-        self, evaluator: RayEvaluator, settings: Settings, on_rollouts: Callable[[int], Any] | None = None
+        self,
+        evaluator: RayEvaluator,
+        settings: LiberoSettings,
+        on_rollouts: Callable[[int], Any] | None = None,
     ) -> None:
         self.evaluator, self.settings = evaluator, settings
         self.on_rollouts = on_rollouts or (lambda n: None)
@@ -129,7 +133,7 @@ class RaySweep:
 
 
 def run_all(
-    ray_cfg: Any, settings: Settings, items: list[CheckpointEval], progress: bool = True
+    ray_cfg: Any, settings: LiberoSettings, items: list[CheckpointEval], progress: bool = True
 ) -> list[dict]:
     """Results of ``items`` (in order), evaluated together on a new pool of Ray actors; raises
     CheckpointsFailed naming every checkpoint that failed, after the others have finished."""

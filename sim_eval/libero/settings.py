@@ -14,7 +14,7 @@ from typing import Any
 
 from ars.common.cli_args import Arg
 from ars.common.config import ConfigError
-from sim_eval.libero.suites import SUITES, Suite
+from sim_eval.libero.suites import Suite, get_suite
 
 DEFAULT_BLOCK = 10  # rollouts per Ray block: short enough to spread 10 tasks x 100 over many actors
 
@@ -27,13 +27,6 @@ def parse_tasks(text: str) -> list[int] | None:
         return [int(t) for t in text.split(",")]
     except ValueError:
         raise ConfigError(f"tasks={text!r}: give all or task ids such as 0,3") from None
-
-
-def suite_named(name: str) -> Suite:
-    """The suite called ``name``; an unknown one raises ConfigError listing the known suites."""
-    if name not in SUITES:
-        raise ConfigError(f"unknown LIBERO suite {name!r}; known suites: {', '.join(SUITES)}")
-    return SUITES[name]
 
 
 def check_tasks(tasks: list[int] | None, n_tasks: int) -> None:
@@ -75,7 +68,7 @@ class LiberoSettings:
     def from_args(cls, a: Mapping[str, Any]) -> LiberoSettings:
         """From parsed command-line keys (``settings_args``); ``videos`` and ``block`` are optional."""
         return cls(
-            suite_named(a["suite"]),
+            get_suite(a["suite"]),
             a["rollouts"],
             parse_tasks(a["tasks"]),
             a["seed"],
@@ -109,3 +102,23 @@ def settings_args(rollouts: int, seed: int, what: str, videos: bool = True) -> d
     if videos:
         spec["videos"] = Arg(int, 2, "rollouts per task saved as video")
     return spec
+
+
+def from_eval(e: Any) -> LiberoSettings:
+    """The settings of ``eval.kind=libero`` from the ``eval`` group (``eval.libero.*`` and ``eval.seed``):
+    built by the config check before anything runs and again by the stage, so both check the same way.
+    A bad value raises ConfigError naming its ``eval.libero.`` key."""
+    lib = e.libero
+    try:
+        return LiberoSettings(
+            get_suite(lib.suite),
+            lib.rollouts,
+            parse_tasks(lib.tasks),
+            e.seed,
+            lib.max_steps,
+            lib.videos,
+            lib.image_size,
+            lib.block,
+        )
+    except ConfigError as err:
+        raise ConfigError(f"eval.libero.{err}") from None

@@ -31,13 +31,11 @@ from sim_eval.run_files import (
 
 def run(cfg: EvalInputs, run_dir: Path) -> dict[str, Any]:
     from sim_eval.aggregate import plot
-    from sim_eval.libero.checkpoint_eval import CheckpointEval, Settings, evaluate_local
-    from sim_eval.libero.evaluate import parse_tasks
+    from sim_eval.libero.checkpoint_eval import CheckpointEval, evaluate_local
     from sim_eval.libero.runtime import prepare
-    from sim_eval.libero.suites import get_suite
+    from sim_eval.libero.settings import from_eval
 
     e, lib = cfg.eval, cfg.eval.libero
-    suite, tasks = get_suite(lib.suite), parse_tasks(lib.tasks)
     prepare()
     ckdir = checkpoints_dir(cfg, run_dir)
     found = finished_checkpoints(ckdir)
@@ -47,9 +45,7 @@ def run(cfg: EvalInputs, run_dir: Path) -> dict[str, Any]:
     where = results_root / method / f"seed_{seed}"
     extra = {"retained": retained_ratio(curated_dir(cfg, run_dir)), "run": str(run_dir)}
     steps = checkpoint_steps(sorted(found), lib.every, e.checkpoints)
-    settings = Settings(
-        suite, lib.rollouts, tasks, e.seed, lib.max_steps, lib.videos, lib.image_size, lib.block
-    )
+    settings = from_eval(e)
     items = [CheckpointEval(found[s], where, method, seed, s, extra) for s in steps]
     if e.executor == "ray":
         from sim_eval.libero.ray_sweep import run_all
@@ -66,7 +62,7 @@ def run(cfg: EvalInputs, run_dir: Path) -> dict[str, Any]:
     png = plot({method: {seed: results}}, out / "success.png") if results else None
     summary = {
         "kind": "libero",
-        "suite": suite.name,
+        "suite": settings.suite.name,
         "results": str(where),
         "checkpoints": checkpoints,
         "task_success": {str(r["step"]): r["task_success"] for r in results},

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ars.common.config import ConfigError
+
 
 @dataclass(frozen=True)
 class Suite:
@@ -28,6 +30,7 @@ SUITES: dict[str, Suite] = {
 
 
 def get_suite(name: str) -> Suite:
+    """The suite called ``name``; an unknown one raises ConfigError listing the known suites."""
     if name not in SUITES:
-        raise ValueError(f"unknown LIBERO suite {name!r}; known suites: {', '.join(SUITES)}")
+        raise ConfigError(f"suite={name!r}: unknown LIBERO suite; known suites: {', '.join(SUITES)}")
     return SUITES[name]

@@ -113,3 +113,15 @@ def test_entry_points_exit_2_with_one_error_line_and_no_traceback(tmp_path, args
     )
     assert proc.returncode == 2 and proc.stderr.startswith(message)
     assert "Traceback" not in proc.stderr
+
+
+def test_int_list_reads_comma_separated_integers_and_names_a_bad_one():
+    from ars.common.cli_args import int_list
+
+    assert int_list("seeds", "0, 1,2", minimum=0) == [0, 1, 2]
+    with pytest.raises(ArgError, match=r"seeds='a': use comma-separated integers, e.g. seeds=0,1,2"):
+        int_list("seeds", "a")
+    with pytest.raises(ArgError, match=r"seeds='-1': need at least one integer >= 0"):
+        int_list("seeds", "-1", minimum=0)
+    with pytest.raises(ArgError, match=r"hidden='': need at least one integer, e.g. hidden=128"):
+        int_list("hidden", "", example="128")
