@@ -171,3 +171,22 @@ def curate_on_fixture(tiny_data, tmp_path, overrides: list[str]):
     OmegaConf.set_struct(cfg, False)
     validate(cfg)
     return cfg, stage_curate.run(cfg, tmp_path / "run")
+
+
+def save_tiny_model(folder: Path, tasks=(TASK_A, TASK_B), camera: str = CAMERA):
+    """A tiny randomly initialised (seeded) progress model of the fixture datasets (camera, 9-d state,
+    both tasks) saved at ``folder`` with ``save_pretrained``; returns the model."""
+    import torch
+
+    from ars.distill.configuration_progress import ProgressConfig
+    from ars.distill.modeling_progress import ProgressRewardModel
+
+    torch.manual_seed(3)
+    config = ProgressConfig(
+        camera_keys=[camera], state_key="observation.state", state_dim=9, image_size=16, tasks=list(tasks),
+        frame_stack=2, ensemble=3, conv_channels=(4, 8), frame_dim=8, state_hidden=8, task_dim=4,
+        head_hidden=(16,), device="cpu",
+    )  # fmt: skip
+    model = ProgressRewardModel(config)
+    model.save_pretrained(folder)
+    return model

@@ -33,6 +33,11 @@ def test_every_curation_preset_composes(name, tmp_path):
     if name == "external":
         (tmp_path / "pred.csv").write_text("episode_index,frame_index,progress\n0,0,0.0\n")
         extra = [f"curation.scorer.params.file={tmp_path / 'pred.csv'}"]
+    if name in ("distilled", "cascade"):  # a saved progress model (tiny, random: only its folder matters)
+        from factories import save_tiny_model
+
+        save_tiny_model(tmp_path / "model")
+        extra = [f"curation.scorer.params.model={tmp_path / 'model'}", "vlm=sim_oracle"]
     cfg = _compose([f"curation={name}", *extra])
     validate(cfg)
     assert cfg.curation.name == name

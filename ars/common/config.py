@@ -82,12 +82,30 @@ class DatasetCfg:
     # Shorthand for a lab's own data (fills `datasets`; giving both forms is an error): LeRobot v3 roots
     demos: str | None = None  # teleoperated demonstrations (source demo)
     rollouts: str | None = None  # policy rollouts (source rollout)
+    # A progress model trained on this data (python -m ars.distill): what curation=distilled / cascade
+    # read when curation.scorer.params.model is not given (the benchmark data's is built by make benchmark)
+    progress_model: str | None = None
 
 
 @dataclass
 class ScorerCfg:
     name: str = MISSING  # a name of ars.scorers.SCORERS, or none
     params: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class CascadeCfg:
+    """``curation.cascade``: the progress model (``curation.scorer``, the ``distilled`` scorer) scores every
+    episode; those it is least sure of go to ``teacher`` (ars/scoring/cascade.py)."""
+
+    enabled: bool = False
+    teacher: ScorerCfg = field(default_factory=lambda: ScorerCfg(name="none"))  # any scorer and its params
+    # the most episodes routed to the teacher, as a share in (0, 1] of the episodes scored (besides the
+    # model's labelled episodes, which take the teacher's curves too)
+    teacher_share: float = 0.1
+    threshold: float | None = None  # only episodes whose mean uncertainty exceeds it; null: least sure first
+    labelled: bool = True  # the model's training episodes keep the teacher's curves (cache hits)
+    review_queue: bool = True  # curate/review_queue.json: python -m ars.review shows the routed ones first
 
 
 @dataclass
@@ -119,6 +137,7 @@ class CurationCfg:
     export_rabc: bool = False
     # A review store (python -m ars.review): its decisions overlay the cached scores, nothing is rescored
     review: str | None = None
+    cascade: CascadeCfg = field(default_factory=CascadeCfg)
 
 
 @dataclass

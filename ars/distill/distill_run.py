@@ -111,6 +111,15 @@ def identity(req: DistillRequest, source: teacher_source.TeacherSource, cameras:
     }
 
 
+def labelled_by_dataset(chosen: list[int], keys: dict, specs: tuple) -> dict[str, list[int]]:
+    """Global labelled episodes -> {resolved dataset root: ascending local indices}."""
+    roots = {s.name: str(Path(s.root).resolve()) for s in specs}
+    out: dict[str, list[int]] = {}
+    for ep in chosen:
+        out.setdefault(roots[keys[ep].dataset], []).append(int(keys[ep].local_index))
+    return {root: sorted(v) for root, v in out.items()}
+
+
 def run(req: DistillRequest) -> dict[str, Any]:
     """Train the model; returns the summary also written to ``out/summary.json``."""
     started = time.perf_counter()
@@ -159,6 +168,8 @@ def run(req: DistillRequest) -> dict[str, Any]:
             "train": len(train_ids),
             "held_out": len(held_ids),
             "labelled_episodes": chosen,
+            # dataset root (resolved) -> the dataset's own episode indices: what a cascade matches on
+            "labelled_by_dataset": labelled_by_dataset(chosen, keys, source.specs),
             "train_episodes": train_ids,
             "held_out_episodes": held_ids,
         },

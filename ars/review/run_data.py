@@ -50,6 +50,8 @@ class EpisodeView:
     second: list[int] | None = None  # compare=: the second scorer's curve in points
     has_frames: bool = True  # False: the dataset was recorded without video
     second_view: EpisodeView | None = None  # compare=: the second run's view of this episode
+    # curation=cascade: the progress model's mean uncertainty when the cascade sent it to the teacher
+    cascade_uncertainty: float | None = None
 
     @property
     def last_frame(self) -> int:
@@ -119,6 +121,15 @@ def _details(view: EpisodeView, score: Any) -> None:
     view.usage = view.usage or score.usage
 
 
+def _review_queue(curate: Path) -> dict[int, float]:
+    """episode index -> the model's uncertainty, for the episodes a cascade queued for review."""
+    path = curate / "review_queue.json"
+    if not path.is_file():
+        return {}
+    entries = json.loads(path.read_text()).get("episodes") or []
+    return {int(e["episode_index"]): float(e["uncertainty"]) for e in entries}
+
+
 @dataclass
 class RunData:
     run: Path
@@ -158,6 +169,9 @@ class RunData:
         cache = None
         if provenance.get("scorer") != "none":
             cache = ScoreCache(Path(cfg.paths.cache_dir), provenance, _input_digest(cfg))
+        teacher = (summary.get("cascade") or {}).get("teacher")  # the cascade's teacher scored some
+        teacher_cache = ScoreCache(Path(cfg.paths.cache_dir), teacher) if teacher else None
+        queued = _review_queue(cur)
         episodes = {}
         for i, k in keys.items():
             if i not in sel_by and i not in logged:
@@ -182,8 +196,11 @@ class RunData:
             v.has_frames = not catalog.part(k).frameless
             if i in by_ep and v.status == "ok":
                 v.points = _dense(by_ep[i], t.last_frame)
-            if cache is not None and v.status == "ok":
-                score = cache.get(t)
+            v.cascade_uncertainty = queued.get(i)
+            by_teacher = teacher_cache is not None and row.get("scorer") == teacher.get("scorer")
+            use = teacher_cache if by_teacher else cache
+            if use is not None and v.status == "ok":
+                score = use.get(t)
                 if score is not None:
                     _details(v, score)
             s = sel_by.get(i)

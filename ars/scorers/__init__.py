@@ -2,10 +2,11 @@
 
 Scorers fill one slot (``Scorer.score(trajectory) -> EpisodeScore``): ``ars`` (the agents of
 ``ars.agent`` against a VLM), ``privileged`` (simulator-state progress, ``app:privileged-progress``),
-``gvl``, ``topreward`` and ``external`` (another reward model's curves from a file). The VLM baselines'
+``gvl``, ``topreward``, ``external`` (another reward model's curves from a file) and ``distilled`` (the
+progress model of ``ars.distill``). The VLM baselines'
 prompts, the task-hints files they share with ARS, and the simulator oracle (a scripted TEST DOUBLE of a
 VLM, for offline runs) live here too. May import ``ars.common``, ``ars.data``, ``ars.metrics``,
-``ars.vlm``, ``ars.harness`` and ``ars.agent``.
+``ars.vlm``, ``ars.harness``, ``ars.agent`` and ``ars.distill``.
 """
 
 from __future__ import annotations
@@ -35,11 +36,18 @@ SCORERS.register("gvl", lazy="ars.scorers.gvl:GvlScorer", tags=("vlm",))  # GVL-
 SCORERS.register("topreward", lazy="ars.scorers.topreward:TopRewardScorer", tags=("vlm",))  # log P("True")
 # curves of other reward models from a file (app:output-normalization)
 SCORERS.register("external", lazy="ars.scorers.external:ExternalScorer")
+# Tag "frames": reads the camera without a VLM. A progress model trained by python -m ars.distill.
+SCORERS.register("distilled", lazy="ars.scorers.distilled:DistilledScorer", tags=("frames",))
 
 
 def vlm_scorers() -> tuple[str, ...]:
     """The scorers that query the top-level ``vlm`` endpoint (the registry's ``vlm`` tag)."""
     return SCORERS.names(tag="vlm")
+
+
+def frame_scorers() -> tuple[str, ...]:
+    """The scorers that read the camera: the VLM scorers and those tagged ``frames``."""
+    return (*vlm_scorers(), *SCORERS.names(tag="frames"))
 
 
 def make_scorer(name: str, **params: Any) -> Scorer:
@@ -51,4 +59,12 @@ def make_scorer(name: str, **params: Any) -> Scorer:
         raise ScorerParamsError(f"curation.scorer.params for scorer {name!r}: {e}") from None
 
 
-__all__ = ["SCORERS", "Scorer", "ScorerParamsError", "UnknownScorer", "make_scorer", "vlm_scorers"]
+__all__ = [
+    "SCORERS",
+    "Scorer",
+    "ScorerParamsError",
+    "UnknownScorer",
+    "frame_scorers",
+    "make_scorer",
+    "vlm_scorers",
+]

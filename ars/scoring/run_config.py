@@ -34,19 +34,30 @@ def uses_vlm(scorer: str) -> bool:
     return scorer in vlm_scorers()
 
 
+def reads_frames(scorer: str) -> bool:
+    """Whether scorer ``scorer`` reads the camera (the VLM scorers and the progress model do)."""
+    from ars.scorers import frame_scorers
+
+    return scorer in frame_scorers()
+
+
 def frames_needed(cfg: CurateInputs) -> bool:
-    """Whether the chosen scorer reads the camera (the VLM scorers do; state and file scorers do not)."""
-    return uses_vlm(cfg.curation.scorer.name)
+    """Whether the run's scorers read the camera (state and file scorers do not; a cascade's teacher may)."""
+    c = cfg.curation
+    teacher = c.cascade.teacher.name if c.cascade.enabled else "none"
+    return reads_frames(c.scorer.name) or reads_frames(teacher)
 
 
-def scorer_params(cfg: CurateInputs, references: Path | None = None) -> dict[str, Any]:
-    """``curation.scorer.params`` as a plain dict; VLM scorers also get the top-level ``vlm`` group.
-    ``references=from_demos`` becomes ``references`` (the file ``ars.scoring.demo_references`` wrote for
-    this run's data; None before the data is open, when only the other params are checked)."""
-    params = OmegaConf.to_container(cfg.curation.scorer.params, resolve=True)
+def scorer_params(cfg: CurateInputs, references: Path | None = None, scorer: Any = None) -> dict[str, Any]:
+    """The params of ``scorer`` (a ``ScorerCfg``; default ``curation.scorer``) as a plain dict; VLM scorers
+    also get the top-level ``vlm`` group. ``references=from_demos`` becomes ``references`` (the file
+    ``ars.scoring.demo_references`` wrote for this run's data; None before the data is open, when only the
+    other params are checked)."""
+    scorer = cfg.curation.scorer if scorer is None else scorer
+    params = OmegaConf.to_container(scorer.params, resolve=True)
     if params.get("references") == "from_demos":
         params["references"] = None if references is None else str(references)
-    if uses_vlm(cfg.curation.scorer.name):
+    if uses_vlm(scorer.name):
         params["vlm"] = OmegaConf.to_container(cfg.vlm, resolve=True) if cfg.get("vlm") else None
     return params
 
@@ -161,6 +172,8 @@ def validate(cfg: Any) -> None:
         raise ConfigError(f"dataset.max_episodes must be >= 1 or null, got {d.max_episodes}")
     c = cfg.curation
     check_choice("curation.scorer.name", c.scorer.name, ("none", *sorted(SCORERS)))
+    if c.cascade.enabled:
+        validate_cascade(cfg)
     if c.scorer.name != "none":
         try:  # building a scorer is cheap; doing it here catches bad params before any data is built
             make_scorer(c.scorer.name, **scorer_params(cfg))
@@ -183,6 +196,30 @@ def validate(cfg: Any) -> None:
         validate_ray(cfg.ray, "scoring")
     if c.plot_episodes < 0:
         raise ConfigError(f"curation.plot_episodes must be >= 0, got {c.plot_episodes}")
+
+
+def validate_cascade(cfg: Any) -> None:
+    """``curation.cascade``: a progress model first (``curation.scorer.name=distilled``: it gives the
+    uncertainty routed on), any other scorer as teacher, settings in range. Raises ConfigError."""
+    from ars.curation.cascade_route import CascadeSettingsError, check_settings
+    from ars.scorers import SCORERS, ScorerParamsError, make_scorer
+
+    c = cfg.curation
+    if c.scorer.name != "distilled":
+        raise ConfigError(
+            f"curation.cascade.enabled=true needs curation.scorer.name=distilled (the progress model whose "
+            f"uncertainty it routes on), got {c.scorer.name!r}: use curation=cascade"
+        )
+    t = c.cascade.teacher
+    teachers = tuple(sorted(n for n in SCORERS if n != "distilled"))
+    check_choice("curation.cascade.teacher.name", t.name, teachers)
+    try:
+        check_settings(c.cascade.teacher_share, c.cascade.threshold)
+        make_scorer(t.name, **scorer_params(cfg, scorer=t))
+    except CascadeSettingsError as e:
+        raise ConfigError(str(e)) from None
+    except ScorerParamsError as e:
+        raise ConfigError(f"curation.cascade.teacher: {e}") from None
 
 
 SHORTHAND = {"demos": "demo", "rollouts": "rollout"}

@@ -27,11 +27,18 @@ from ars.scorers import make_scorer
 from ars.scoring import demo_references
 from ars.scoring.curate_inputs import CurateInputs
 from ars.scoring.executor import score_configured
-from ars.scoring.run_config import open_catalog, rule_config, scorer_params, uses_vlm
+from ars.scoring.run_config import frames_needed, open_catalog, rule_config, scorer_params
 from ars.scoring.score_cache import ScoreCache
 
 log = logging.getLogger(__name__)
-OUTPUTS = ("progress.parquet", "scores.jsonl", "selection.parquet", "summary.json", "progress_curves.png")
+OUTPUTS = (
+    "progress.parquet",
+    "scores.jsonl",
+    "selection.parquet",
+    "summary.json",
+    "progress_curves.png",
+    "review_queue.json",
+)
 
 
 def run(cfg: Any, run_dir: Path) -> dict[str, Any]:
@@ -53,7 +60,7 @@ def curate(cfg: CurateInputs, run_dir: Path) -> dict[str, Any]:
         keys = [k for k in keys if k.local_index < cfg.dataset.max_episodes]
     trajs = {k: catalog.open(k) for k in keys}  # validates every episode up front, names the bad one
     to_score = [k for k in keys if c.score_demos or trajs[k].source == "rollout"]
-    if uses_vlm(c.scorer.name):  # only the datasets it scores need video (demos may have none)
+    if frames_needed(cfg):  # only the datasets it scores need video (demos may have none)
         catalog.require_frames({k.dataset for k in to_score})
 
     review = _open_review(cfg) if c.review else None
@@ -64,6 +71,7 @@ def curate(cfg: CurateInputs, run_dir: Path) -> dict[str, Any]:
         keys = [k for k in keys if k not in gone]
         to_score = [k for k in to_score if k not in gone]
     scores = {}
+    cascade_summary = None
     scoring_s = 0.0
     provenance: dict[str, Any] = {"scorer": "none"}
     if c.scorer.name != "none":
@@ -73,8 +81,17 @@ def curate(cfg: CurateInputs, run_dir: Path) -> dict[str, Any]:
         scorer = make_scorer(c.scorer.name, **scorer_params(cfg, refs))
         provenance = scorer.provenance()
         cache = ScoreCache.of(Path(cfg.paths.cache_dir), scorer)
+        check = getattr(scorer, "check_episodes", None)
+        if check is not None:  # e.g. the progress model: its camera and tasks, before any episode runs
+            check([trajs[k] for k in to_score])
         t_score = time.perf_counter()
-        scores = score_configured(cfg, to_score, trajs.__getitem__, scorer, cache)
+        if c.cascade.enabled:
+            from ars.scoring.cascade import run_cascade
+
+            cascaded = run_cascade(cfg, to_score, trajs, scorer, cache, refs, out)
+            scores, cascade_summary = cascaded.scores, cascaded.summary
+        else:
+            scores = score_configured(cfg, to_score, trajs.__getitem__, scorer, cache)
         scoring_s = time.perf_counter() - t_score
     if review is not None:
         scores, review = _apply_review(review, trajs, scores)
@@ -96,6 +113,7 @@ def curate(cfg: CurateInputs, run_dir: Path) -> dict[str, Any]:
                 "dataset": k.dataset,
                 "dataset_episode_index": k.local_index,
                 "status": s.status,
+                "scorer": (s.provenance or {}).get("scorer"),
                 "error": s.error,
                 "usage": s.usage,
                 "summary": s.summary,
@@ -170,6 +188,8 @@ def curate(cfg: CurateInputs, run_dir: Path) -> dict[str, Any]:
     summary["seconds"] = {"scoring": round(scoring_s, 2), "episodes_scored": len(to_score)}
     if review is not None:
         summary["review"] = review
+    if cascade_summary is not None:
+        summary["cascade"] = cascade_summary
     agentic = [scores[k] for k in to_score if k in scores and scores[k].trace]
     if agentic:
         summary["ars_usage"] = usage_table(agentic)
@@ -311,6 +331,15 @@ def _markdown(s: dict[str, Any], out: Path) -> str:
             f"- Review store `{r['store']}` (revision {r['revision']}): {r['correct']} curve(s) corrected, "
             f"{r['exclude']} episode(s) excluded, {r['accept']} accepted, {r['stale']} stale decision(s) "
             "ignored (made on other data)"
+        )
+    if s.get("cascade"):
+        cc, e = s["cascade"], s["cascade"]["episodes"]
+        ns = cc["not_spent"]
+        lines.append(
+            f"- Cascade: {e['model']} episode(s) on the model's curve, {e['teacher']} on the teacher's "
+            f"(`{cc['teacher'].get('scorer')}`: {e['teacher_labelled']} labelled, "
+            f"{e['teacher_routed']} routed for uncertainty, cap {cc['cap']}); not spent: about "
+            f"{ns['queries']:.0f} teacher queries and {ns['input_tokens']:.0f} input tokens"
         )
     for w in s["warnings"]:
         lines.append(f"- WARNING: {w}")

@@ -17,6 +17,9 @@ datasets:
 outcome:
   kind: feature
   feature: next.success
+# curation=distilled / cascade: the model make benchmark trains (teacher: privileged progress on a seeded
+# 20 % of the rollouts, 64 px frames + proprioception; sim_eval/benchmark_distill.py)
+progress_model: ${dataset.build.out}/distilled/privileged_l20_s0
 build:
   kind: maniskill_benchmark   # refuses to start (with the command to run) when the data is missing
   out: ${paths.data_dir}/benchmark

@@ -23,6 +23,10 @@ policy:
   params:
     loss: l1
 
+curation:
+  cascade:   # curation=cascade here: the privileged scorer is the teacher (as for curation=distilled's model)
+    teacher: {name: privileged, params: {}}
+
 eval:
   bank: ${dataset.build.out}/banks/test.json
   results: outputs/benchmark/results

@@ -99,5 +99,7 @@ def test_scorer_on_fixture_episodes(tiny_data):
 
 
 def test_unknown_scorer_lists_known_names():
-    with pytest.raises(UnknownScorer, match="known scorers: ars, external, gvl, privileged, topreward"):
+    with pytest.raises(
+        UnknownScorer, match="known scorers: ars, distilled, external, gvl, privileged, topreward"
+    ):
         make_scorer("robometer")
