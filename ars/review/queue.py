@@ -3,9 +3,9 @@
 Order: the episodes a cascade sent to its teacher because the progress model was least sure (most
 uncertain first), failed scoring, ``needs_review``, low confidence, outcome-inconsistent curves (a
 success whose progress ends low, a failure whose progress reaches the top), disagreement between two
-scorers (when compared), then the rest, and last the episodes without a curve (unscored demos); within a class, the
-worst first (lowest confidence, largest inconsistency or disagreement), then episode index. Points are
-0..1000.
+scorers (when compared), then the rest, and last the episodes without a curve (unscored demos); within
+a class, the worst first (lowest confidence, largest inconsistency or disagreement), then episode
+index. Points are 0..1000.
 """
 
 from __future__ import annotations
