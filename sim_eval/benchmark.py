@@ -10,6 +10,8 @@
    whose final result is missing, so a rerun after a crash resumes and a rerun of a finished grid only
    re-aggregates; each job resumes its own curate/train/evaluate work under ``<out>/runs``;
 3. writes the report (``sim_eval.benchmark_report``) under ``out`` (``bank=dev``: under ``out/dev``).
+Before the grid, the ``distilled`` and ``cascade`` rows get their progress model, made once per data set
+(``sim_eval.benchmark_distill``: render the rollouts' camera, privileged teacher, ``ars.distill`` on 20 %).
 Other ``key=value`` tokens are passed to every job as Hydra overrides (e.g. ``train.steps=2000`` for a
 quick look); results made with other settings are refused rather than mixed.
 """
@@ -22,7 +24,7 @@ import time
 from pathlib import Path
 
 from ars.common.cli_args import Arg, ArgError, int_list, parse, split_own
-from sim_eval.benchmark_report import METHODS
+from sim_eval.benchmark_report import METHODS, MODEL_ROWS
 
 OWN = {
     "out": Arg(str, "outputs/benchmark", "where runs/, results/ and the report go"),
@@ -104,6 +106,14 @@ def main(argv: list[str] | None = None) -> int:
     steps = expected_steps(int(cfg.train.steps), int(cfg.train.save_every))
     todo = missing_jobs(results, methods, seeds, steps)
     print(f"benchmark: data ready in {t_data:.0f} s; {len(todo)} of {len(methods) * len(seeds)} jobs to run")
+    if any(m in MODEL_ROWS for m, _ in todo):  # their progress model, once for every seed of both rows
+        from sim_eval.benchmark_distill import ensure_model
+
+        t0 = time.perf_counter()
+        ensure_model(
+            data, str(cfg.dataset.camera), int(b.image_size), int(cfg.curation.horizon), int(b.render_workers)
+        )
+        print(f"benchmark: progress model ready in {time.perf_counter() - t0:.0f} s", flush=True)
     for ms, ss in groups(todo):
         cmd = [
             sys.executable,

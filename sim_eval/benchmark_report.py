@@ -41,6 +41,10 @@ METHODS.register("privileged", "simulator-state progress, zero rule")
 METHODS.register("privileged_stage", "simulator-state progress, stage bins")
 METHODS.register("random_keep", "a seeded random subset as large as the zero rule's", tags=("baseline",))
 METHODS.register("expert_only", "the expert demos alone")
+# issue 28: the progress model distilled from privileged progress on 20 % of the rollouts (camera + state)
+METHODS.register("distilled", "a progress model on camera + state, taught on 20 % of the rollouts, zero rule")
+METHODS.register("cascade", "the model, with the teacher on its 20 % and the 10 % it is least sure of")
+MODEL_ROWS = ("distilled", "cascade")
 BASELINES = METHODS.names(tag="baseline")
 
 
@@ -175,6 +179,10 @@ def summarize(found: dict, data: Path | None) -> dict:
             else None,
             "eval_env_steps_per_s": (ev_steps / ev_s) if ev_s else None,
         }
+        if curate.get("cascade"):
+            methods[method]["cascade"] = curate["cascade"]["episodes"] | {
+                "teacher_episode_share": curate["cascade"]["teacher_episode_share"]
+            }
     for method, (seeds_m, states_m, mat) in matrices.items():
         tests = {}
         for base in BASELINES:
@@ -186,6 +194,10 @@ def summarize(found: dict, data: Path | None) -> dict:
             tests[base] = paired_stats.compare(mat, mat_b)
         methods[method]["vs"] = tests
     names = {r.get("bank") for ss in found.values() for rs in ss.values() for r in rs}
+    model = _model_figures(data) if any(m in methods for m in MODEL_ROWS) else None
+    for method in MODEL_ROWS:
+        if method in methods and model:
+            methods[method]["model_cost_s"] = model.get("cost_s")
     return {
         "settings": settings,
         "bank": settings.get("bank"),
@@ -196,8 +208,19 @@ def summarize(found: dict, data: Path | None) -> dict:
             "seconds": manifest.get("seconds"),
         },
         "methods": methods,
-        "targets": targets(methods),
+        "model": model,
+        "targets": targets(methods) + (model.get("verdicts", []) if model else []),
     }
+
+
+def _model_figures(data: Path | None) -> dict | None:
+    """The distilled rows' model figures (``sim_eval.benchmark_distill`` wrote them), or None."""
+    from sim_eval.distill_figures import FIGURES_FILE, MODEL_SUBDIR
+
+    if data is None:
+        return None
+    path = Path(data) / MODEL_SUBDIR / FIGURES_FILE
+    return json.loads(path.read_text()) if path.is_file() else None
 
 
 def _read(path: Path) -> dict:
@@ -265,6 +288,34 @@ def targets(m: dict) -> list[dict]:
             f"vanilla {100 * v['final_mean']:.1f}, success_only {100 * s['final_mean']:.1f}, "
             f"privileged {100 * p['final_mean']:.1f} %",
         )
+    d = m.get("distilled")
+    if v and d:
+        t = d["vs"].get("vanilla", {})
+        gain = d["final_mean"] - v["final_mean"]
+        pm, ps = t.get("mcnemar", {}).get("p_value"), t.get("sign_test", {}).get("p_value")
+        ok = gain >= 0.15 and pm is not None and pm < 0.05 and ps is not None and ps < 0.05
+        add(
+            "distilled >= vanilla + 15 points, p < 0.05 (McNemar and sign test)",
+            ok,
+            f"gain {100 * gain:+.1f} points, McNemar p = {pm:.3g}, sign test p = {ps:.3g}",
+        )
+    if p and d:
+        gap = p["final_mean"] - d["final_mean"]
+        add("privileged − distilled <= 10 points", gap <= 0.10, f"{100 * gap:+.1f} points")
+    c = m.get("cascade")
+    if c and (v or p or d):
+        parts = [
+            f"{name} {100 * (c['final_mean'] - r['final_mean']):+.1f}"
+            for name, r in (("vs vanilla", v), ("vs privileged", p), ("vs distilled", d))
+            if r
+        ]
+        share = (c.get("cascade") or {}).get("teacher_episode_share")
+        seen = "" if share is None else f"; the teacher scored {100 * share:.0f} % of the rollouts"
+        add(
+            "cascade (reported against vanilla, privileged and distilled)",
+            None,
+            ", ".join(parts) + " points" + seen,
+        )
     return out
 
 
@@ -318,13 +369,36 @@ def table_md(s: dict) -> str:
         met = "—" if t["met"] is None else ("yes" if t["met"] else "**no**")
         lines.append(f"| {t['target']} | {met} | {t['figures']} |")
     speeds = [
-        f"{n}: scoring {r['scoring_s']} s (cached after the first job), "
-        f"train {r['train_steps_per_s']:.0f} steps/s, eval {r['eval_env_steps_per_s']:.0f} env steps/s"
+        f"{n}: scoring {r['scoring_s']} s (cached after the first job)"
+        + ("" if r.get("model_cost_s") is None else f" + the progress model {r['model_cost_s']:.0f} s once")
+        + f", train {r['train_steps_per_s']:.0f} steps/s, eval {r['eval_env_steps_per_s']:.0f} env steps/s"
         for n, r in m.items()
         if r.get("train_steps_per_s") and r.get("eval_env_steps_per_s")
     ]
     sec = (s.get("data") or {}).get("seconds") or {}
     lines += ["", f"Data generation: {sec}", "", "Speeds: " + "; ".join(speeds)]
+    model = s.get("model")
+    if model:
+        ms = model["seconds"]
+        lines += [
+            "",
+            f"Progress model of the distilled and cascade rows (teacher {model['teacher']}, labelled "
+            f"{model['labelled_episodes']} of {model['rollouts']} rollouts, {model['variant']}): cost "
+            f"{model['cost_s']:.0f} s once per data set (render {ms['render']:.0f} s, teacher table "
+            f"{ms['teacher']:.0f} s, training {ms['train']:.0f} s), shared by every seed; scoring all "
+            f"rollouts {ms['score_all']:.0f} s.",
+        ]
+        by = model["unseen"].get("by_scenario") or {}
+        if by:
+            lines += [
+                "",
+                "| scenario (unseen rollouts) | episodes | correlation (median) | MAE | large errors |",
+            ]
+            lines += ["|---|---|---|---|---|"]
+            for name, f in by.items():
+                corr = "n/a" if f["correlation_median"] is None else f"{f['correlation_median']:.3f}"
+                mae = "n/a" if f["mae"] is None else f"{f['mae']:.3f}"
+                lines.append(f"| {name} | {f['episodes']} | {corr} | {mae} | {f['large_error_episodes']} |")
     return "\n".join(lines) + "\n"
 
 

@@ -31,11 +31,12 @@ RANKS = {
     "policy": 8,
     "sim_eval": 9,  # scenes, evaluators, banks, aggregation, reports: never a generator
     "sim_eval.datagen": 10,  # data generation (imports the scenes it records, never imported by them)
-    "sim_eval.pipeline": 11,  # the stages and the data step, below train.py
-    "sim_eval.benchmark": 11,  # the benchmark driver: data, then the grid of train.py jobs
-    "sim_eval.acceptance": 12,  # the GPU acceptance run: the pipeline's checks, then each real part
-    "bench": 13,  # benchmarks may import every package, never train
-    "train": 14,  # the entry script, on top: only tests import it
+    "sim_eval.pipeline": 12,  # the stages and the data step, below train.py
+    "sim_eval.benchmark": 12,  # the benchmark driver: data, then the grid of train.py jobs
+    "sim_eval.benchmark_distill": 11,  # the distilled rows' progress model (renders, then ars.distill)
+    "sim_eval.acceptance": 13,  # the GPU acceptance run: the pipeline's checks, then each real part
+    "bench": 14,  # benchmarks may import every package, never train
+    "train": 15,  # the entry script, on top: only tests import it
 }
 # real_robot stands beside the others and may use only the utilities.
 REAL_ROBOT_MAY_IMPORT = ("ars.common", "real_robot")

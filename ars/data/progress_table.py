@@ -8,7 +8,10 @@ frame, which is the episode's last frame T.
 
 from __future__ import annotations
 
+import hashlib
+from collections.abc import Iterable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -17,11 +20,26 @@ from ars.common.table_meta import TableFileError, TableFileMissing, int_meta, re
 from ars.data.curve import Curve, CurveError, densify
 
 REQUIRED = ("episode_index", "frame_index", "progress")
+FINGERPRINT_KEY = "data_fingerprint"  # table metadata: data_fingerprint() of the datasets it scored
 SCALE_KEY = "points_scale"
 SCALE_FIX = (
     " (the points of full progress, e.g. 1000); rewrite the table with its scale, or give it as scale=N "
     "(python -m ars.curation)"
 )
+
+
+def data_fingerprint(episode_fingerprints: Iterable[str]) -> str:
+    """One hash of the datasets' per-episode fingerprints, in global episode order (16 hex digits)."""
+    h = hashlib.sha256()
+    for fp in episode_fingerprints:
+        h.update(str(fp).encode() + b"\n")
+    return h.hexdigest()[:16]
+
+
+def catalog_fingerprint(catalog: Any) -> str:
+    """:func:`data_fingerprint` of every episode of an ``EpisodeCatalog`` (all its datasets)."""
+    keys = sorted(catalog.keys(), key=lambda k: k.index)
+    return data_fingerprint(catalog.part(k).episode_fingerprint(k.local_index) for k in keys)
 
 
 def read(path: Path) -> tuple[pd.DataFrame, int | None]:

@@ -9,7 +9,6 @@ The pure steps (:func:`check_alignment`, :func:`data_fingerprint`, :func:`apply_
 
 from __future__ import annotations
 
-import hashlib
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,12 +22,12 @@ from ars.curation.corrections import SCALE, as_points, curve_in_force
 from ars.curation.review_store import ReviewStore, ReviewStoreError
 from ars.data import progress_table
 from ars.data.lerobot_io import EpisodeCatalog
+from ars.data.progress_table import FINGERPRINT_KEY, data_fingerprint
 from ars.data.trajectory import EpisodeKey
 from ars.distill.subset import episode_ranges
 from ars.distill.teacher_source import TeacherSource
 from ars.distill.training_errors import TeacherMismatch
 
-FINGERPRINT_KEY = "data_fingerprint"  # table metadata: data_fingerprint() of the dataset it scored
 MAX_LISTED = 20  # episodes named per kind of mismatch before "... and N more"
 
 
@@ -95,14 +94,6 @@ def check_alignment(
             + ". Score this dataset with the teacher (or point dataset= at the data it scored); nothing is "
             "trained on misaligned labels"
         )  # fmt: skip
-
-
-def data_fingerprint(episode_fingerprints: Iterable[str]) -> str:
-    """One hash of a dataset's per-episode fingerprints, in global episode order (16 hex digits)."""
-    h = hashlib.sha256()
-    for fp in episode_fingerprints:
-        h.update(str(fp).encode() + b"\n")
-    return h.hexdigest()[:16]
 
 
 def check_fingerprint(table: Path, recorded: str | None, actual: Callable[[], str]) -> None:

@@ -157,7 +157,12 @@ def curate(cfg: CurateInputs, run_dir: Path) -> dict[str, Any]:
     atomic.write_text(out / "scores.jsonl", "".join(json.dumps(r, default=str) + "\n" for r in score_log))
     if rows:  # what was scored stays readable even when the run stops below min_completion
         prog = pd.concat(rows, ignore_index=True)
-        atomic.write_parquet(out / "progress.parquet", prog, {"points_scale": str(scale)} if scale else None)
+        from ars.data.progress_table import FINGERPRINT_KEY, SCALE_KEY, catalog_fingerprint
+
+        meta = {FINGERPRINT_KEY: catalog_fingerprint(catalog)}  # ars.distill checks it against its data
+        atomic.write_parquet(
+            out / "progress.parquet", prog, meta | ({SCALE_KEY: str(scale)} if scale else {})
+        )
     if c.scorer.name != "none":  # vanilla and expert_only score nothing: there is no completion to check
         require_completion(scores, to_score, c.min_completion)
     sel = select(

@@ -18,6 +18,9 @@ def create_dataset(root: Path, repo_id: str, fps: int, features: dict[str, dict]
     os.environ.setdefault("SVT_LOG", "1")  # libsvtav1 prints its whole config per video otherwise
     datasets.disable_progress_bars()  # one "Map" bar per episode otherwise; the writers show their own
     av.logging.set_level(av.logging.ERROR)  # and one FFmpeg "second pass" line per video
+    # ... which LeRobot's streaming encoder brings back (it restores FFmpeg's own log callback after each
+    # video): FFmpeg's own threshold holds for that callback too
+    av.logging.set_libav_level(av.logging.ERROR)
     root = Path(root)
     if root.exists():
         shutil.rmtree(root)
