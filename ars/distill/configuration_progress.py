@@ -9,6 +9,7 @@ under the name the issue uses.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 
 from lerobot.configs import FeatureType, PolicyFeature
@@ -17,6 +18,20 @@ from lerobot.configs.rewards import RewardModelConfig
 from ars.distill.errors import PrivilegedInput, ProgressConfigError
 
 TYPE_NAME = "ars_progress"
+_WORD = re.compile(r"[a-z0-9]+")
+
+
+def task_words(task: str) -> list[str]:
+    """The words of a task string, lower-cased, punctuation dropped: "Pick up the RED cube." ->
+    ["pick", "up", "the", "red", "cube"]."""
+    return _WORD.findall(str(task).lower())
+
+
+def vocabulary(tasks: list[str]) -> list[str]:
+    """Every word of ``tasks``, sorted: the rows of the task embedding."""
+    return sorted({w for t in tasks for w in task_words(t)})
+
+
 PRIVILEGED_PREFIX = "privileged."
 
 
@@ -32,8 +47,10 @@ class ProgressConfig(RewardModelConfig):
         state_key: the proprioception feature (``observation.state``).
         state_dim: its width D.
         image_size: frames are resized to ``image_size`` x ``image_size`` pixels before the CNN.
-        tasks: the task vocabulary, the task strings of the training episodes (the dataset's
-            ``meta/tasks``); index = row of the task embedding. An unseen task is an error.
+        tasks: the task strings of the training episodes (the dataset's ``meta/tasks``). A task is
+            embedded as the mean of its words' embeddings (:func:`task_words`; the vocabulary is every word
+            of ``tasks``), so an instruction never seen whole but made of known words ("the green cube"
+            after "the green sphere" and "the red cube") is understood; a word never seen is an error.
         frame_stack: k, the prediction at frame t reads frames t-k+1..t (frame 0 repeated before the start).
         ensemble: number of heads; progress is their mean, uncertainty their spread (population std).
         conv_channels: output channels of the stride-2 convolutions of the per-frame CNN.
@@ -115,8 +132,11 @@ class ProgressConfig(RewardModelConfig):
         if not self.tasks:
             raise ProgressConfigError(
                 "tasks is empty: give the task strings of the training episodes (the dataset's meta/tasks); "
-                "each gets one row of the task embedding"
+                "their words are the task embedding's vocabulary"
             )
+        wordless = [t for t in self.tasks if not task_words(t)]
+        if wordless:
+            raise ProgressConfigError(f"tasks {wordless} have no words (letters or digits) to embed")
         repeated = sorted({t for t in self.tasks if self.tasks.count(t) > 1})
         if repeated:
             raise ProgressConfigError(f"tasks repeats {repeated}: each task string must appear once")

@@ -23,7 +23,7 @@ from lerobot.rewards.pretrained import PreTrainedRewardModel
 from torch import Tensor, nn
 
 import ars.distill.inputs as inputs
-from ars.distill.configuration_progress import TYPE_NAME, ProgressConfig
+from ars.distill.configuration_progress import TYPE_NAME, ProgressConfig, task_words, vocabulary
 from ars.distill.errors import NotAProgressModel, ProgressInputError, UnseenTask
 from ars.distill.network import EnsembleHeads, FrameEncoder, mean_and_spread
 
@@ -51,13 +51,15 @@ class ProgressRewardModel(PreTrainedRewardModel):
             nn.Linear(config.state_hidden, config.state_hidden),
             nn.ReLU(),
         )
-        self.task_embedding = nn.Embedding(len(config.tasks), config.task_dim)
+        self.vocabulary = vocabulary(config.tasks)
+        pad = len(self.vocabulary)  # the padding row: left out of the mean, never trained
+        self.task_embedding = nn.EmbeddingBag(pad + 1, config.task_dim, mode="mean", padding_idx=pad)
         self.feature_dim = len(config.camera_keys) * config.frame_dim + config.state_hidden
         stack_dim = config.frame_stack * self.feature_dim + config.task_dim
         self.heads = EnsembleHeads(stack_dim, config.head_hidden, config.ensemble)
         self.register_buffer("state_mean", torch.zeros(config.state_dim))
         self.register_buffer("state_std", torch.ones(config.state_dim))
-        self._task_rows = {task: i for i, task in enumerate(config.tasks)}
+        self._word_rows = {word: i for i, word in enumerate(self.vocabulary)}
         stats = (dataset_stats or {}).get(config.state_key)
         if stats is not None:
             self.set_state_stats(stats["mean"], stats["std"])
@@ -77,17 +79,23 @@ class ProgressRewardModel(PreTrainedRewardModel):
         self.state_std.copy_(std.clamp_min(1e-6))
 
     def task_index(self, tasks: Sequence[str]) -> Tensor:
-        """Task strings -> (B,) int64 rows of the task embedding; an unseen task is :class:`UnseenTask`."""
-        unseen = [t for t in tasks if t not in self._task_rows]
-        if unseen:
-            raise UnseenTask(
-                f"task {unseen[0]!r} is not one the model was trained on: it knows {len(self._task_rows)} "
-                f"task(s), the task strings of its training episodes (config.tasks, saved in the model's "
-                f"config.json). Score this task's episodes with a model trained on them, or another scorer."
-            )
-        return torch.tensor(
-            [self._task_rows[t] for t in tasks], dtype=torch.long, device=self.state_mean.device
-        )
+        """Task strings -> (B, L) int64 word rows of the task embedding, padded; a task with a word the
+        model never saw in training is :class:`UnseenTask`."""
+        words = [task_words(t) for t in tasks]
+        for task, ws in zip(tasks, words, strict=True):
+            unseen = [w for w in ws if w not in self._word_rows]
+            if unseen or not ws:
+                raise UnseenTask(
+                    f"task {task!r} is not one the model can read: "
+                    + (f"the word(s) {', '.join(map(repr, unseen))} never" if ws else "it has no words that")
+                    + f" appeared in the {len(self.config.tasks)} task string(s) of its training episodes "
+                    f"(config.tasks, saved in the model's config.json; {len(self._word_rows)} words known). "
+                    "Score this task's episodes with a model trained on them, or another scorer."
+                )
+        pad = len(self.vocabulary)
+        width = max(len(ws) for ws in words) if words else 1
+        rows = [[self._word_rows[w] for w in ws] + [pad] * (width - len(ws)) for ws in words]
+        return torch.tensor(rows, dtype=torch.long, device=self.state_mean.device).reshape(len(words), width)
 
     # -- the network ----------------------------------------------------------------------------------
 
@@ -99,7 +107,8 @@ class ProgressRewardModel(PreTrainedRewardModel):
         return torch.cat(parts, dim=1)
 
     def head_probabilities(self, stacks: Tensor, task_rows: Tensor) -> Tensor:
-        """Stacked features (N, k, feature_dim), oldest first, task rows (N,) -> (N, ensemble) in [0, 1]."""
+        """Stacked features (N, k, feature_dim), oldest first, task word rows (N, L) -> (N, ensemble) in
+        [0, 1]."""
         x = torch.cat([stacks.flatten(1), self.task_embedding(task_rows)], dim=1)
         return torch.sigmoid(self.heads(x))
 

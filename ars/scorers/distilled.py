@@ -82,9 +82,11 @@ class DistilledScorer:
 
     def check_episodes(self, trajectories: list[Trajectory]) -> None:
         """Before anything is scored: the run's camera is the one the model reads, and every episode's task
-        is one it was trained on. Raises a named error listing what the model knows."""
+        is made of words it was trained on. Raises a named error naming what is missing."""
+        from ars.distill.configuration_progress import task_words, vocabulary
         from ars.distill.errors import MissingCamera, UnseenTask
 
+        known = set(vocabulary(self.tasks))
         for t in trajectories:
             if self.cameras != [t.camera]:
                 raise MissingCamera(
@@ -92,12 +94,14 @@ class DistilledScorer:
                     f"scorer sees one camera, dataset.camera={t.camera}: set dataset.camera={self.cameras[0]}"
                     + ("" if len(self.cameras) == 1 else " and use a model trained on that camera alone")
                 )
-            if t.instruction not in self.tasks:
+            words = task_words(t.instruction)
+            unseen = [w for w in words if w not in known]
+            if unseen or not words:
                 raise UnseenTask(
-                    f"{t.key}: task {t.instruction!r} is not one the progress model {self.folder} was "
-                    f"trained on (it knows {len(self.tasks)}: {'; '.join(map(repr, self.tasks[:5]))}"
-                    f"{' ...' if len(self.tasks) > 5 else ''}). Train a model on episodes of this task "
-                    f"({HOW_TO_TRAIN}), or score them with another scorer"
+                    f"{t.key}: task {t.instruction!r} is not one the progress model {self.folder} can read: "
+                    f"the word(s) {', '.join(map(repr, unseen)) or '(none)'} never appeared in the "
+                    f"{len(self.tasks)} task string(s) it was trained on. Train a model on episodes of this "
+                    f"task ({HOW_TO_TRAIN}), or score them with another scorer"
                 )
 
     def _loaded(self) -> Any:

@@ -239,9 +239,19 @@ def test_bad_sizes_and_vocabularies_are_named_errors(overrides):
         tiny_config(**overrides)
 
 
-def test_an_unseen_task_says_how_many_tasks_the_model_knows_and_where_they_come_from(model, episode):
+def test_a_task_of_known_words_is_read_even_if_never_seen_whole(model, episode):
+    """Tasks are embedded as the mean of their words: a new combination of known words is accepted
+    (case and punctuation aside), and changes the output."""
+    p_new, _ = model.progress_and_uncertainty(*episode, "Open the plate.")
+    p_old, _ = model.progress_and_uncertainty(*episode, TASKS[1])
+    assert p_new.shape == p_old.shape and not torch.equal(p_new, p_old)
+    same, _ = model.progress_and_uncertainty(*episode, "open THE drawer!")
+    assert torch.equal(same, p_old)
+
+
+def test_an_unseen_word_says_which_and_where_the_known_ones_come_from(model, episode):
     with pytest.raises(
-        UnseenTask, match=r"knows 2 task\(s\), the task strings of its training episodes"
+        UnseenTask, match=r"'stack', 'cups' never appeared in the 2 task string\(s\) of its training"
     ) as e:
         model.progress_and_uncertainty(*episode, "stack the cups")
     assert isinstance(e.value, KeyError) and "config.tasks" in str(e.value)
