@@ -32,6 +32,8 @@ SPEC = {
     "checkpoint_every": Arg(int, 500, "steps between checkpoints (a multiple of eval_every)"),
     "patience": Arg(int, 0, "evaluations without improvement before stopping (0: never stop early)"),
     "seed": Arg(int, 0, "seed of the labelled draw, the held-out split, initialisation and batches"),
+    "shift": Arg(int, 0, "random-shift augmentation of the training frames, pixels (0: none)"),
+    "weight_decay": Arg(float, 0.0, "AdamW weight decay (0: Adam)"),
     "image_size": Arg(int, 64, "frames are resized to this many pixels square"),
     "frame_stack": Arg(int, 4, "frames t-k+1..t each prediction reads"),
     "ensemble": Arg(int, 5, "heads of the ensemble (their spread is the uncertainty)"),
@@ -81,6 +83,8 @@ def main(argv: list[str] | None = None) -> int:
                 checkpoint_every=a["checkpoint_every"],
                 patience=a["patience"],
                 seed=a["seed"],
+                shift=a["shift"],
+                weight_decay=a["weight_decay"],
             ),
         )
         summary = run(request)

@@ -39,6 +39,20 @@ def head_weights(step: int, seed: int, batch_size: int, heads: int) -> np.ndarra
     return rng.poisson(1.0, size=(batch_size, heads)).astype(np.float32)
 
 
+def shift_stacks(frames: torch.Tensor, step: int, seed: int, pad: int) -> torch.Tensor:
+    """Random-shift augmentation: each item's stack (B, k, 3, S, S) uint8 is padded by ``pad`` pixels
+    (edge replicated) and cropped back to S x S at an offset in [0, 2 pad] drawn from (seed, step), the
+    same offset for every frame of the item's stack (time stays consistent). ``pad=0`` returns ``frames``."""
+    if pad <= 0:
+        return frames
+    b, k, c, h, w = frames.shape
+    rng = np.random.default_rng([int(seed), _BATCH_STREAM + 2, int(step)])
+    dy, dx = rng.integers(0, 2 * pad + 1, size=(2, b))
+    padded = torch.nn.functional.pad(frames.reshape(b, k * c, h, w).float(), (pad,) * 4, mode="replicate")
+    out = torch.stack([padded[i, :, dy[i] : dy[i] + h, dx[i] : dx[i] + w] for i in range(b)])
+    return out.to(frames.dtype).reshape(b, k, c, h, w)
+
+
 def make_batch(
     episodes: Sequence[TrainingEpisode],
     step: int,
@@ -50,15 +64,18 @@ def make_batch(
     target_key: str,
     mask_key: str | None = None,
     heads: int = 1,
+    shift: int = 0,
 ) -> dict[str, Any]:
-    """The batch of ``step``: cameras (B, k, 3, S, S) uint8, state (B, k, D), task (B strings),
-    target (B,) in [0, 1], and (with ``mask_key``) bootstrap weights (B, heads)."""
+    """The batch of ``step``: cameras (B, k, 3, S, S) uint8 (randomly shifted by up to ``shift`` pixels,
+    :func:`shift_stacks`), state (B, k, D), task (B strings), target (B,) in [0, 1], and (with
+    ``mask_key``) bootstrap weights (B, heads)."""
     pos, frames = draw_items([e.n_frames for e in episodes], step, seed, batch_size)
     offsets = np.arange(1 - frame_stack, 1)
     stacks = [np.clip(t + offsets, 0, None) for t in frames]
     items = [(episodes[p], torch.from_numpy(s)) for p, s in zip(pos, stacks, strict=True)]
     batch: dict[str, Any] = {
-        cam: torch.stack([e.frames[cam][s] for e, s in items]) for cam in episodes[0].frames
+        cam: shift_stacks(torch.stack([e.frames[cam][s] for e, s in items]), step, seed, shift)
+        for cam in episodes[0].frames
     }
     batch[state_key] = torch.stack([e.state[s] for e, s in items])
     batch[task_key] = [e.task for e, _ in items]

@@ -133,7 +133,8 @@ def run(req: DistillRequest) -> dict[str, Any]:
     if isinstance(labelled, tuple):
         check_listed(labelled, keys)
     curves = teacher_curves.load(source, first, labelled if isinstance(labelled, tuple) else None, req.review)
-    chosen = choose_labelled(curves.episodes, labelled, req.seed)
+    tasks = {e: first.open(keys[e]).instruction for e in curves.episodes}  # metadata only, no frames
+    chosen = choose_labelled(curves.episodes, labelled, req.seed, tasks)  # stratified by task
     train_ids, held_ids = split_held_out(chosen, req.seed, HELD_OUT_SHARE)
     out = Path(req.out)
     claim(out, identity(req, source, cameras), req.resume)

@@ -7,7 +7,7 @@ same episodes on every machine, another seed picks others.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 
@@ -55,11 +55,15 @@ def parse_labelled(text: str) -> Labelled:
     return share
 
 
-def choose_labelled(episodes: Sequence[int], labelled: Labelled, seed: int) -> list[int]:
+def choose_labelled(
+    episodes: Sequence[int], labelled: Labelled, seed: int, tasks: Mapping[int, str] | None = None
+) -> list[int]:
     """The labelled episodes (sorted global indices) among ``episodes`` (the teacher's).
 
-    A share draws ``max(1, round(share * n))`` episodes with a generator keyed on ``seed``; a list must
-    name episodes of ``episodes`` only.
+    A share draws ``max(1, round(share * n))`` episodes with a generator keyed on ``seed``. With ``tasks``
+    (episode -> task string) the draw is stratified by task: each task's episodes are shuffled and ranked by
+    ``(position + 0.5) / their count``, so every task gets about ``share`` of its episodes and a frequent
+    task cannot crowd a rare one out. A list must name episodes of ``episodes`` only.
     """
     pool = sorted(int(e) for e in episodes)
     if not pool:
@@ -69,7 +73,17 @@ def choose_labelled(episodes: Sequence[int], labelled: Labelled, seed: int) -> l
         return sorted(labelled)
     n = max(1, int(round(float(labelled) * len(pool))))
     rng = np.random.default_rng([int(seed), _LABELLED_STREAM])
-    return sorted(pool[i] for i in rng.permutation(len(pool))[:n])
+    order = rng.permutation(len(pool))
+    if tasks is None:
+        return sorted(pool[i] for i in order[:n])
+    by_task: dict[str, list[int]] = {}
+    for i in order:  # shuffled within each task
+        by_task.setdefault(str(tasks[pool[i]]), []).append(int(i))
+    tie = rng.random(len(pool))
+    rank = {
+        i: ((k + 0.5) / len(members), tie[i]) for members in by_task.values() for k, i in enumerate(members)
+    }
+    return sorted(pool[i] for i in sorted(rank, key=rank.__getitem__)[:n])
 
 
 def split_held_out(

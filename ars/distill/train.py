@@ -48,6 +48,9 @@ class TrainSettings:
     checkpoint_every: steps between checkpoints, a multiple of ``eval_every`` (and at the last step).
     patience: evaluations without a better held-out loss before stopping; 0 runs every step.
     bootstrap: Poisson(1) weights per item and head, so the ensemble's heads see different resamples.
+    shift: random-shift augmentation of the training frames, in pixels (0: none; see
+        :func:`~ars.distill.batches.shift_stacks`).
+    weight_decay: AdamW's decoupled weight decay (0: plain Adam).
     seed: the batches' seed (the model's initialisation is seeded by the caller).
     """
 
@@ -59,6 +62,8 @@ class TrainSettings:
     patience: int = 0
     bootstrap: bool = True
     seed: int = 0
+    shift: int = 0
+    weight_decay: float = 0.0
 
     def __post_init__(self) -> None:
         low = {
@@ -69,6 +74,10 @@ class TrainSettings:
         if low:
             raise TrainSettingsError(
                 f"{low}: steps, batch_size, eval_every and checkpoint_every must be >= 1"
+            )
+        if self.shift < 0 or self.weight_decay < 0:
+            raise TrainSettingsError(
+                f"shift={self.shift} and weight_decay={self.weight_decay} must be >= 0 (0 turns them off)"
             )
         if self.checkpoint_every % self.eval_every:
             raise TrainSettingsError(
@@ -163,7 +172,11 @@ def train(
     """
     out = Path(out)
     cfg = model.config
-    optimizer = torch.optim.Adam(model.parameters(), lr=settings.lr)
+    optimizer = (
+        torch.optim.AdamW(model.parameters(), lr=settings.lr, weight_decay=settings.weight_decay)
+        if settings.weight_decay
+        else torch.optim.Adam(model.parameters(), lr=settings.lr)
+    )
     step, best, pending, rows = 0, _Best(), [], []
     resumed_from = None
     if resume and (out / CHECKPOINT).is_file():
@@ -178,6 +191,7 @@ def train(
         batch = make_batch(
             train_episodes, step, settings.seed, settings.batch_size, cfg.frame_stack, cfg.state_key,
             cfg.task_key, cfg.target_key, cfg.head_mask_key if settings.bootstrap else None, cfg.ensemble,
+            settings.shift,
         )  # fmt: skip
         loss, _ = model(batch)
         optimizer.zero_grad(set_to_none=True)

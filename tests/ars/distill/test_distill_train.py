@@ -187,6 +187,10 @@ def test_the_labelled_draw_is_seeded():
         parse_labelled("0,3,7") == (0, 3, 7) and parse_labelled("3,") == (3,) and parse_labelled("1") == 1.0
     )
     assert choose_labelled(eps, (7, 3), seed=0) == [3, 7]
+    tasks = {e: "rare" if e < 4 else "common" for e in eps}  # 4 rare, 36 common: 1 and 9 of 10 at 25 %
+    strat = choose_labelled(eps, 0.25, seed=3, tasks=tasks)
+    assert len(strat) == 10 and sum(e < 4 for e in strat) == 1
+    assert choose_labelled(eps, 0.25, seed=3, tasks=tasks) == strat
     for bad in ("0", "1.5", "-0.2", "a,b"):
         with pytest.raises(LabelledError):
             parse_labelled(bad)
