@@ -23,6 +23,7 @@ from ars.distill import teacher_source
 from ars.distill.configuration_progress import PRIVILEGED_PREFIX, ProgressConfig
 from ars.distill.episodes import load_episodes, state_stats
 from ars.distill.errors import PrivilegedInput
+from ars.distill.held_out import uncertainty_scale
 from ars.distill.modeling_progress import ProgressRewardModel
 from ars.distill.run_folder import claim, save_model, write_loss_plot
 from ars.distill.subset import (
@@ -32,7 +33,7 @@ from ars.distill.subset import (
     parse_labelled,
     split_held_out,
 )
-from ars.distill.train import TrainSettings, evaluate, train
+from ars.distill.train import TrainSettings, evaluate, predict, train
 from ars.distill.training_errors import DatasetCameraMissing
 
 
@@ -154,6 +155,13 @@ def run(req: DistillRequest) -> dict[str, Any]:
     model = ProgressRewardModel(config)
     model.set_state_stats(*state_stats(train_eps))
     result = train(model, train_eps, held_eps, req.train, out, resume=req.resume)
+    before = evaluate(model, held_eps)["coverage_80"]
+    scale = uncertainty_scale(
+        predict(model, held_eps),
+        {e.index: e.target.numpy() for e in held_eps},
+        {e.index: e.native for e in held_eps},
+    )
+    model.set_uncertainty_scale(scale)  # the spread, calibrated on the held-out episodes
     figures = evaluate(model, held_eps)
     model_dir = save_model(model, out)
     plot = write_loss_plot(out, result["loss"])
@@ -184,7 +192,12 @@ def run(req: DistillRequest) -> dict[str, Any]:
             "correlation_median": figures["correlation_median"],
             "mae": figures["mae"],
             "mse": figures["mse"],
-            "calibration": {"interval": "mean +- 1.28 sigma (80 %)", "coverage": figures["coverage_80"]},
+            "calibration": {
+                "interval": "mean +- 1.28 sigma (80 %)",
+                "uncertainty_scale": scale,
+                "coverage": figures["coverage_80"],  # after scaling: fitted on these episodes
+                "coverage_unscaled": before,
+            },
             "correlation": figures["correlation"],
             "episodes_without_correlation": figures["episodes_without_correlation"],
             "frames": figures["frames"],

@@ -59,3 +59,23 @@ def held_out_figures(
         "coverage_80": float(cov.mean()) if cov.size else None,
         "frames": int(err.size),
     }
+
+
+def uncertainty_scale(
+    predictions: Mapping[int, tuple[np.ndarray, np.ndarray]],
+    targets: Mapping[int, np.ndarray],
+    native: Mapping[int, np.ndarray],
+    coverage: float = 0.8,
+) -> float:
+    """The factor c that puts the teacher inside ``mean +- Z80 * c * sigma`` at ``coverage`` of the native
+    frames of these episodes: the ``coverage`` quantile of |error| / (Z80 sigma) over frames with sigma > 0
+    (1.0 when there are none). A calibration of the ensemble's spread, fitted on held-out episodes."""
+    ratios = []
+    for ep in sorted(predictions):
+        p, s = (np.asarray(x, np.float64) for x in predictions[ep])
+        idx = np.asarray(native[ep], np.int64)
+        err = np.abs(p[idx] - np.asarray(targets[ep], np.float64)[idx])
+        sig = s[idx]
+        ratios.append(err[sig > 0] / (Z80 * sig[sig > 0]))
+    r = np.concatenate(ratios) if ratios else np.zeros(0)
+    return float(np.quantile(r, coverage)) if r.size and np.quantile(r, coverage) > 0 else 1.0

@@ -59,6 +59,9 @@ class ProgressRewardModel(PreTrainedRewardModel):
         self.heads = EnsembleHeads(stack_dim, config.head_hidden, config.ensemble)
         self.register_buffer("state_mean", torch.zeros(config.state_dim))
         self.register_buffer("state_std", torch.ones(config.state_dim))
+        # the uncertainty is the heads' spread times this factor, fitted on held-out episodes so that the
+        # teacher lies inside mean +- 1.28 x uncertainty at 80 % of their frames (set_uncertainty_scale)
+        self.register_buffer("uncertainty_scale", torch.ones(()))
         self._word_rows = {word: i for i, word in enumerate(self.vocabulary)}
         stats = (dataset_stats or {}).get(config.state_key)
         if stats is not None:
@@ -77,6 +80,18 @@ class ProgressRewardModel(PreTrainedRewardModel):
             )
         self.state_mean.copy_(mean)
         self.state_std.copy_(std.clamp_min(1e-6))
+
+    def set_uncertainty_scale(self, scale: float) -> None:
+        """Multiply the heads' spread by ``scale`` (> 0) from now on (a calibration on held-out data)."""
+        if not scale > 0:
+            raise ProgressInputError(f"uncertainty scale must be > 0, got {scale}")
+        self.uncertainty_scale.fill_(float(scale))
+
+    def progress_uncertainty(self, probs: Tensor) -> tuple[Tensor, Tensor]:
+        """(N, ensemble) head probabilities -> progress (N,), the heads' mean, and uncertainty (N,), their
+        spread times ``uncertainty_scale``."""
+        progress, spread = mean_and_spread(probs)
+        return progress, spread * self.uncertainty_scale
 
     def task_index(self, tasks: Sequence[str]) -> Tensor:
         """Task strings -> (B, L) int64 word rows of the task embedding, padded; a task with a word the
@@ -146,7 +161,7 @@ class ProgressRewardModel(PreTrainedRewardModel):
         self, frames: inputs.FrameInput, state: Tensor | np.ndarray, task: str
     ) -> tuple[Tensor, Tensor]:
         """Score one episode: progress (T,) in [0, 1] and uncertainty (T,) >= 0, at original frame indices."""
-        return mean_and_spread(self.episode_head_probabilities(frames, state, task))
+        return self.progress_uncertainty(self.episode_head_probabilities(frames, state, task))
 
     # -- LeRobot batches ------------------------------------------------------------------------------
 
@@ -183,12 +198,12 @@ class ProgressRewardModel(PreTrainedRewardModel):
     @torch.no_grad()
     def compute_reward(self, batch: dict[str, Any]) -> Tensor:
         """Progress (B,) in [0, 1] at the last frame of each item (see also :meth:`compute_uncertainty`)."""
-        return mean_and_spread(self.batch_head_probabilities(batch))[0]
+        return self.progress_uncertainty(self.batch_head_probabilities(batch))[0]
 
     @torch.no_grad()
     def compute_uncertainty(self, batch: dict[str, Any]) -> Tensor:
         """Uncertainty (B,) >= 0, the heads' spread at the last frame of each item (0 when they agree)."""
-        return mean_and_spread(self.batch_head_probabilities(batch))[1]
+        return self.progress_uncertainty(self.batch_head_probabilities(batch))[1]
 
     def forward(self, batch: dict[str, Any]) -> tuple[Tensor, dict[str, float]]:
         """Training loss: the mean over heads of each head's MSE to ``batch[target_key]`` (B,) in [0, 1].

@@ -20,7 +20,6 @@ from torch import Tensor
 import ars.distill.inputs as inputs
 from ars.distill.errors import NotReset
 from ars.distill.modeling_progress import ProgressRewardModel
-from ars.distill.network import mean_and_spread
 
 
 class ProgressModel:
@@ -67,7 +66,7 @@ class ProgressModel:
             self._features.extend([feature] * (self._k - 1))  # frame 0 stands in for frames before it
         self._features.append(feature)
         stack = torch.stack(list(self._features), dim=1)  # (1, k, feature_dim), oldest first
-        progress, spread = mean_and_spread(self.model.head_probabilities(stack, self._task))
+        progress, spread = self.model.progress_uncertainty(self.model.head_probabilities(stack, self._task))
         self.frame_index += 1
         self.step_seconds = time.perf_counter() - start
         return float(progress[0]), float(spread[0])

@@ -136,6 +136,25 @@ def test_training_tracks_the_teacher_on_held_out_episodes(trained):
     assert (trained / "loss.png").stat().st_size > 0
     model = ProgressRewardModel.from_pretrained(trained / "model")
     assert model.config.camera_keys == [CAMERA] and model.config.tasks == sorted(TASKS)
+    cal = held["calibration"]  # the spread is scaled on the held-out episodes, and saved with the model
+    assert cal["uncertainty_scale"] > 0 and float(model.uncertainty_scale) == pytest.approx(
+        cal["uncertainty_scale"]
+    )
+
+
+def test_the_uncertainty_scale_puts_the_teacher_inside_the_interval_at_80_percent():
+    from ars.distill.held_out import Z80, held_out_figures, uncertainty_scale
+
+    rng = np.random.default_rng(0)
+    targets = {e: rng.uniform(0, 1, 50) for e in range(4)}
+    sigma = {e: np.full(50, 0.01) for e in range(4)}  # overconfident: errors are ~0.1
+    preds = {e: (targets[e] + 0.1 * rng.standard_normal(50), sigma[e]) for e in range(4)}
+    native = {e: np.arange(50) for e in range(4)}
+    c = uncertainty_scale(preds, targets, native)
+    assert c > 5 and held_out_figures(preds, targets, native)["coverage_80"] < 0.2
+    scaled = {e: (p, s * c) for e, (p, s) in preds.items()}
+    assert held_out_figures(scaled, targets, native)["coverage_80"] == pytest.approx(0.8, abs=0.01)
+    assert Z80 == pytest.approx(1.2816, abs=1e-4)
 
 
 def test_resume_ends_bit_for_bit_where_an_uninterrupted_run_does(bars, trained):
