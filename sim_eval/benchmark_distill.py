@@ -36,9 +36,10 @@ from sim_eval.distill_figures import FIGURES_FILE, MODEL_SUBDIR, unseen_figures,
 
 LABELLED = "0.2"
 SEED = 0
+SHIFT = 4  # random-shift augmentation, pixels at 64 px (the dev design: see docs/benchmarks.md)
 TEACHER_TABLE = "teacher_privileged.parquet"
 ROWS = ("distilled", "cascade")
-VERSION = 1  # bump when what the folder holds changes
+VERSION = 2  # bump when what the folder holds changes
 
 
 def model_root(data: Path) -> Path:
@@ -82,13 +83,14 @@ def write_teacher_table(root: Path, camera: str, table: Path, progress: bool = T
 
 def _train(table: Path, root: Path, camera: str, out: Path) -> float:
     from ars.distill.distill_run import DistillRequest, run
+    from ars.distill.train import TrainSettings
 
     if (out / "summary.json").is_file():
         return 0.0
     resume = (out / "run.json").is_file() and any(p.name != "run.json" for p in out.iterdir())
     req = DistillRequest(
         teacher=str(table), out=out, dataset=str(root), labelled=LABELLED, cameras=(camera,), seed=SEED,
-        resume=resume,
+        resume=resume, train=TrainSettings(shift=SHIFT),
     )  # fmt: skip
     return float(run(req)["seconds"])
 

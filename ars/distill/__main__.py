@@ -32,7 +32,7 @@ SPEC = {
     "checkpoint_every": Arg(int, 500, "steps between checkpoints (a multiple of eval_every)"),
     "patience": Arg(int, 0, "evaluations without improvement before stopping (0: never stop early)"),
     "seed": Arg(int, 0, "seed of the labelled draw, the held-out split, initialisation and batches"),
-    "shift": Arg(int, 0, "random-shift augmentation of the training frames, pixels (0: none)"),
+    "shift": Arg(int, 4, "random-shift augmentation of the training frames, pixels at image_size (0: none)"),
     "weight_decay": Arg(float, 0.0, "AdamW weight decay (0: Adam)"),
     "image_size": Arg(int, 64, "frames are resized to this many pixels square"),
     "frame_stack": Arg(int, 4, "frames t-k+1..t each prediction reads"),

@@ -62,7 +62,7 @@ class TrainSettings:
     patience: int = 0
     bootstrap: bool = True
     seed: int = 0
-    shift: int = 0
+    shift: int = 4
     weight_decay: float = 0.0
 
     def __post_init__(self) -> None:

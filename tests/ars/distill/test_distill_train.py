@@ -28,7 +28,7 @@ PX, FPS, N_EPISODES = 32, 10, 12
 TASKS = ("stack the cups", "wipe the table")
 TINY = [
     "image_size=16", "frame_stack=2", "ensemble=3", "channels=4,8", "width=16", "hidden=32",
-    "batch=32", "lr=0.003", "eval_every=50", "checkpoint_every=100",
+    "batch=32", "lr=0.003", "eval_every=50", "checkpoint_every=100", "shift=0",
 ]  # fmt: skip
 STEPS = 400
 
@@ -295,3 +295,18 @@ def test_a_scored_run_with_a_review_store_is_a_teacher(bars, tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["episodes"]["labelled_episodes"] == [0, 1, 2, 3] and summary["cameras"] == [CAMERA]
     assert summary["review"]["correct"] == 1 and summary["review"]["corrected"] == [1]
+
+
+def test_random_shifts_move_a_whole_stack_alike_and_are_drawn_from_seed_and_step():
+    from ars.distill.batches import shift_stacks
+
+    base = torch.randint(0, 200, (2, 1, 3, 8, 8), generator=torch.Generator().manual_seed(0))
+    frames = (base + torch.arange(3).reshape(1, 3, 1, 1, 1)).to(torch.uint8)  # frame t = frame 0 + t
+    a = shift_stacks(frames, step=5, seed=1, pad=2)
+    assert torch.equal(a, shift_stacks(frames, step=5, seed=1, pad=2)) and a.shape == frames.shape
+    assert a.dtype == torch.uint8
+    for t in range(3):  # one offset for every frame of an item's stack: time differences survive
+        assert torch.equal(a[:, t].int() - a[:, 0].int(), torch.full_like(a[:, 0].int(), t))
+    moved = [not torch.equal(shift_stacks(frames, step, 1, pad=2), frames) for step in range(10)]
+    assert any(moved)
+    assert torch.equal(shift_stacks(frames, 5, 1, pad=0), frames)
