@@ -13,7 +13,7 @@ demo: setup
 	$(PY) -m sim_eval.datagen.benchmark_data out=data/maniskill_mix rollouts=200 experts=100
 	$(PY) train.py
 
-# The curation benchmark (CPU-sized tab:libero): data, 6 methods x 3 seeds (two jobs at once), report.
+# The curation benchmark (CPU-sized tab:libero): data, 8 methods x 3 seeds (two jobs at once), report.
 benchmark: setup
 	OMP_NUM_THREADS=1 $(PY) -m sim_eval.benchmark
 
