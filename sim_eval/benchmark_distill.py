@@ -38,6 +38,7 @@ LABELLED = "0.2"
 SEED = 0
 SHIFT = 4  # random-shift augmentation, pixels at 64 px (the dev design: see docs/benchmarks.md)
 TEACHER_TABLE = "teacher_privileged.parquet"
+SECONDS_KEY = "seconds"  # table metadata: how long scoring the teacher table took
 ROWS = ("distilled", "cascade")
 VERSION = 2  # bump when what the folder holds changes
 
@@ -58,16 +59,19 @@ def _catalog(root: Path, camera: str) -> Any:
 
 def write_teacher_table(root: Path, camera: str, table: Path, progress: bool = True) -> float:
     """Privileged progress of every episode of the rollouts at ``root`` -> ``table`` (episode_index,
-    frame_index, progress; the data fingerprint in its metadata). Returns the seconds it took; 0 when the
-    table there already matches the data."""
+    frame_index, progress; the data fingerprint and the seconds it took in its metadata). Returns those
+    seconds, also when the table there already matches the data and is reused."""
     from ars.common.table_meta import read_table
     from ars.data.progress_table import FINGERPRINT_KEY, catalog_fingerprint
     from ars.scorers.privileged import PrivilegedScorer
 
     catalog = _catalog(root, camera)
     fp = catalog_fingerprint(catalog)
-    if table.is_file() and read_table(table, "progress table")[1].get(FINGERPRINT_KEY) == fp:
-        return 0.0
+    if table.is_file():
+        meta = read_table(table, "progress table")[1]
+        if meta.get(FINGERPRINT_KEY) == fp:
+            catalog.close()
+            return float(meta.get(SECONDS_KEY) or 0.0)  # what writing it took, when it was written
     t0 = time.perf_counter()
     scorer = PrivilegedScorer()
     rows = []
@@ -77,8 +81,10 @@ def write_teacher_table(root: Path, camera: str, table: Path, progress: bool = T
         s = scorer.score(catalog.open(k))
         rows.append(pd.DataFrame({"episode_index": k.index, "frame_index": s.frames, "progress": s.progress}))
     catalog.close()
-    atomic.write_parquet(table, pd.concat(rows, ignore_index=True), {FINGERPRINT_KEY: fp})
-    return time.perf_counter() - t0
+    seconds = time.perf_counter() - t0
+    meta = {FINGERPRINT_KEY: fp, SECONDS_KEY: f"{seconds:.2f}"}
+    atomic.write_parquet(table, pd.concat(rows, ignore_index=True), meta)
+    return seconds
 
 
 def _train(table: Path, root: Path, camera: str, out: Path) -> float:
