@@ -250,16 +250,20 @@ def targets(m: dict) -> list[dict]:
             0.2 <= v["final_mean"] <= 0.6,
             f"vanilla {100 * v['final_mean']:.1f} %",
         )
-    if v and p:
-        t = p["vs"].get("vanilla", {})
-        gain = p["final_mean"] - v["final_mean"]
+
+    def beats_vanilla_by_15(name: str, row: dict) -> None:
+        t = row["vs"].get("vanilla", {})
+        gain = row["final_mean"] - v["final_mean"]
         pm, ps = t.get("mcnemar", {}).get("p_value"), t.get("sign_test", {}).get("p_value")
         ok = gain >= 0.15 and pm is not None and pm < 0.05 and ps is not None and ps < 0.05
         add(
-            "privileged >= vanilla + 15 points, p < 0.05 (McNemar and sign test)",
+            f"{name} >= vanilla + 15 points, p < 0.05 (McNemar and sign test)",
             ok,
             f"gain {100 * gain:+.1f} points, McNemar p = {pm:.3g}, sign test p = {ps:.3g}",
         )
+
+    if v and p:
+        beats_vanilla_by_15("privileged", p)
     r = m.get("random_keep")
     if p and r:
         t = p["vs"].get("random_keep", {})
@@ -290,15 +294,7 @@ def targets(m: dict) -> list[dict]:
         )
     d = m.get("distilled")
     if v and d:
-        t = d["vs"].get("vanilla", {})
-        gain = d["final_mean"] - v["final_mean"]
-        pm, ps = t.get("mcnemar", {}).get("p_value"), t.get("sign_test", {}).get("p_value")
-        ok = gain >= 0.15 and pm is not None and pm < 0.05 and ps is not None and ps < 0.05
-        add(
-            "distilled >= vanilla + 15 points, p < 0.05 (McNemar and sign test)",
-            ok,
-            f"gain {100 * gain:+.1f} points, McNemar p = {pm:.3g}, sign test p = {ps:.3g}",
-        )
+        beats_vanilla_by_15("distilled", d)
     if p and d:
         gap = p["final_mean"] - d["final_mean"]
         add("privileged − distilled <= 10 points", gap <= 0.10, f"{100 * gap:+.1f} points")
