@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 import pandas as pd
 
 from ars.common.errors import ArsError
@@ -73,3 +74,40 @@ class ChunkPools:
         if not 0 <= index < len(ep):
             raise IndexError(f"chunk {index} outside pool {pool!r} of {len(ep)} chunks")
         return ChunkRef(int(ep[index]), str(ds[index]), int(local[index]), int(start[index]))
+
+    def gather(self, pools: list[str], pool: np.ndarray, index: np.ndarray) -> ChunkBatch:
+        """The chunks of a batch of draws at once: draw k is chunk ``index[k]`` of pool ``pools[pool[k]]``
+        (the arrays :meth:`policy.sampler.StratifiedSampler.take_arrays` returns), in draw order."""
+        n = len(pool)
+        episode = np.empty(n, dtype=np.int64)
+        dataset = np.empty(n, dtype=object)
+        local = np.empty(n, dtype=np.int64)
+        start = np.empty(n, dtype=np.int64)
+        for k, name in enumerate(pools):
+            m = pool == k
+            if not m.any():
+                continue
+            ep, ds, loc, st = self._columns[name]
+            idx = index[m]
+            if idx.min() < 0 or idx.max() >= len(ep):
+                raise IndexError(f"chunk {int(idx.max())} outside pool {name!r} of {len(ep)} chunks")
+            episode[m], dataset[m], local[m], start[m] = ep[idx], ds[idx], loc[idx], st[idx]
+        return ChunkBatch(episode, dataset, local, start)
+
+
+@dataclass(frozen=True)
+class ChunkBatch:
+    """A batch of kept chunks as arrays (n,): the fields of :class:`ChunkRef`, one entry per draw."""
+
+    episode_index: np.ndarray
+    dataset: np.ndarray
+    dataset_episode_index: np.ndarray
+    start: np.ndarray
+
+    def refs(self) -> list[ChunkRef]:
+        return [
+            ChunkRef(int(e), str(d), int(i), int(s))
+            for e, d, i, s in zip(
+                self.episode_index, self.dataset, self.dataset_episode_index, self.start, strict=True
+            )
+        ]

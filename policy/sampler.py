@@ -86,6 +86,23 @@ class StratifiedSampler:
             self.position += 1
             yield self.draw(i)
 
+    def take_arrays(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """The next ``n`` draws of this rank as arrays (advances the position): ``pool`` (n,) indexes
+        ``self.pools`` and ``index`` (n,) is the chunk within it. The same draws as ``n`` steps of the
+        iterator, gathered from the RNG blocks at once (the training loop's per-step path)."""
+        if n < 0:
+            raise SamplerError(f"cannot take {n} draws")
+        i = (self.position + np.arange(n, dtype=np.int64)) * self.world_size + self.rank
+        self.position += n
+        blocks, offset = np.divmod(i, _BLOCK)
+        pool = np.empty(n, dtype=np.int64)
+        index = np.empty(n, dtype=np.int64)
+        for b in np.unique(blocks):  # ascending, so the one-block cache is rebuilt at most once per block
+            m = blocks == b
+            bp, bi = self._block(int(b))
+            pool[m], index[m] = bp[offset[m]], bi[offset[m]]
+        return pool, index
+
     def take(self, n: int) -> list[tuple[str, int]]:
         """The next ``n`` draws of this rank (advances the position)."""
         it = iter(self)

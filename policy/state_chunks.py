@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from policy import env_state
-from policy.chunk_pools import ChunkRef
+from policy.chunk_pools import ChunkBatch, ChunkRef
 
 STATE = "observation.state"
 ENV_STATE = "observation.environment_state"
@@ -93,6 +93,41 @@ class StateChunks:
 
     def sample(self, ref: ChunkRef) -> dict:
         return chunk_sample(self.columns[ref.dataset], ref.dataset_episode_index, ref.start, self.horizon)
+
+    def batch(self, chunks: ChunkBatch) -> dict:
+        """The samples of ``chunks`` stacked, as ``collate([self.sample(r) for r in chunks.refs()])`` would
+        stack them (numpy arrays with a leading batch axis, and the list of tasks), built with one fancy
+        index per dataset instead of one sample at a time."""
+        n, h = len(chunks.start), self.horizon
+        tasks: list[str] = [""] * n
+        out: dict = {"task": tasks}  # the key order collate gives
+        for name in dict.fromkeys(chunks.dataset.tolist()):
+            c = self.columns[name]
+            m = np.flatnonzero(chunks.dataset == name)
+            ep, start = chunks.dataset_episode_index[m], chunks.start[m]
+            length = c.lengths[ep]
+            bad = (start < 0) | (start >= length)
+            if bad.any():
+                k = int(np.flatnonzero(bad)[0])
+                raise IndexError(
+                    f"chunk start {int(start[k])} outside episode {int(ep[k])} with {int(length[k])} frames"
+                )
+            row0 = c.starts[ep]
+            steps = start[:, None] + np.arange(h)
+            last = (length - 1)[:, None]
+            parts = {
+                STATE: c.state[row0 + start],
+                ENV_STATE: c.env_state[row0 + start],
+                ACTION: c.action[row0[:, None] + np.minimum(steps, last)],
+                "action_is_pad": steps > last,
+            }
+            for key, value in parts.items():
+                if key not in out:
+                    out[key] = np.empty((n, *value.shape[1:]), dtype=value.dtype)
+                out[key][m] = value
+            for k, e in zip(m.tolist(), ep.tolist(), strict=True):
+                tasks[k] = c.tasks[e]
+        return out
 
     def stats(self) -> dict[str, dict[str, np.ndarray]]:
         """Normalisation statistics (mean, std, min, max) over every frame of every dataset."""

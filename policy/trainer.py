@@ -53,6 +53,22 @@ def collate(samples: list[dict]) -> dict:
     return out
 
 
+def _next_batch(sampler: StratifiedSampler, pools: ChunkPools, chunks: Any, n: int, drawn: dict) -> dict:
+    """The next ``n`` draws of ``sampler`` as one collated batch (counting them in ``drawn``). Sources with a
+    ``batch`` method (the in-memory state columns) build it with array indexing; others one sample at a
+    time. Either way the batch holds the same values in the same order."""
+    pool, index = sampler.take_arrays(n)
+    for k, count in enumerate(np.bincount(pool, minlength=len(sampler.pools)).tolist()):
+        drawn[sampler.pools[k]] += count
+    refs = pools.gather(sampler.pools, pool, index)
+    if hasattr(chunks, "batch"):
+        import torch
+
+        b = chunks.batch(refs)
+        return {k: v if k == "task" else torch.as_tensor(v) for k, v in b.items()}
+    return collate([chunks.sample(r) for r in refs.refs()])
+
+
 def _ckpt_name(step: int) -> str:
     return f"{step:06d}"
 
@@ -157,12 +173,8 @@ def train(out: Path, built: Any, pools: ChunkPools, chunks: StateChunks, s: Trai
         disable=not (s.progress and main),
     )
     loss_value = float("nan")
-    stream = iter(sampler)
     while step < s.steps:
-        picks = [next(stream) for _ in range(rank_batch)]
-        for p, _ in picks:
-            drawn[p] += 1
-        batch = built.preprocessor(collate([chunks.sample(pools.chunk(p, i)) for p, i in picks]))
+        batch = built.preprocessor(_next_batch(sampler, pools, chunks, rank_batch, drawn))
         with acc.autocast():
             loss, _ = model(batch)
         optimizer.zero_grad()

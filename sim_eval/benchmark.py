@@ -96,7 +96,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     data = Path(cfg.dataset.build.out)
     out = Path(a["out"])
-    t0 = time.perf_counter()
+    t0 = t_start = time.perf_counter()
     b = cfg.dataset.build
     sizes = {"rollouts": int(b.n_rollouts), "experts": int(b.n_demos), "dev": a["dev"], "test": a["test"]}
     build(BenchmarkArgs(out=data, seed=int(b.seed), progress=True, **sizes))
@@ -114,6 +114,7 @@ def main(argv: list[str] | None = None) -> int:
             data, str(cfg.dataset.camera), int(b.image_size), int(cfg.curation.horizon), int(b.render_workers)
         )
         print(f"benchmark: progress model ready in {time.perf_counter() - t0:.0f} s", flush=True)
+    grid_start = time.time()
     for ms, ss in groups(todo):
         cmd = [
             sys.executable,
@@ -132,9 +133,66 @@ def main(argv: list[str] | None = None) -> int:
         if subprocess.run(cmd).returncode != 0:
             print("error: a benchmark job failed (see its output above); rerun to resume", file=sys.stderr)
             return 1
+    grid_end = time.time()
     from sim_eval import benchmark_report
 
-    return benchmark_report.main([f"results={results}", f"data={data}", f"out={root}"])
+    code = benchmark_report.main([f"results={results}", f"data={data}", f"out={root}"])
+    write_timing(root, data, t_start, t_data, todo, grid_start, grid_end, a["launcher"])
+    return code
+
+
+def launcher_cores(launcher: str) -> int:
+    """Jobs the launcher runs at once on this machine (the joblib launcher's ``n_jobs``; 1 for Slurm, whose
+    jobs run elsewhere)."""
+    if launcher != "local":
+        return 1
+    from omegaconf import OmegaConf
+
+    path = Path(__file__).resolve().parents[1] / "configs" / "hydra" / "launcher" / "local.yaml"
+    return int(OmegaConf.load(path).n_jobs)
+
+
+def write_timing(
+    root: Path,
+    data: Path,
+    t_start: float,
+    t_data: float,
+    todo: list,
+    grid_start: float,
+    grid_end: float,
+    launcher: str,
+) -> None:
+    """``<root>/timing.json`` (a call that ran jobs) or ``<root>/rerun_timing.json`` (one that only
+    re-aggregated): the data step, the grid's wall time, each job's start and end and the idle share of
+    the cores (``sim_eval.grid_timing``), the report, the whole call; one summary line is printed."""
+    import json
+
+    from ars.common import atomic
+    from sim_eval import grid_timing
+
+    total = time.perf_counter() - t_start
+    manifest = data / "manifest.json"
+    t = {
+        "total_s": round(total, 2),
+        "data_s": round(t_data, 2),
+        "data": json.loads(manifest.read_text()).get("seconds") if manifest.is_file() else None,
+        "jobs_run": len(todo),
+    }
+    if not todo:
+        atomic.write_json(root / "rerun_timing.json", t)
+        print(f"benchmark: nothing to run; re-aggregated in {total:.1f} s", flush=True)
+        return
+    jobs = grid_timing.read_jobs(root / "runs", since=grid_start)
+    t["grid"] = grid_timing.idle_share(jobs, grid_start, grid_end, launcher_cores(launcher))
+    t["jobs"] = [{**j, "seconds": round(j["end"] - j["start"], 2)} for j in jobs]
+    atomic.write_json(root / "timing.json", t)
+    g = t["grid"]
+    idle = "n/a" if g["idle_share"] is None else f"{100 * g['idle_share']:.1f} %"
+    print(
+        f"benchmark: {total / 60:.1f} min in all (data {t_data:.0f} s, grid {g['wall_s'] / 60:.1f} min for "
+        f"{g['jobs']} jobs on {g['cores']} cores, idle {idle}) -> {root / 'timing.json'}",
+        flush=True,
+    )
 
 
 if __name__ == "__main__":

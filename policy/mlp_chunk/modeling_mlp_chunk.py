@@ -56,6 +56,12 @@ class MLPChunkPolicy(PreTrainedPolicy):
         self.eval()
         return self._chunk(batch)
 
+    def needs_observation(self) -> bool:
+        """Whether the next :meth:`select_action` reads its batch (the queue is empty: a new chunk is
+        predicted); otherwise it returns the next queued action and a rollout may skip building the
+        observation."""
+        return not self._queue
+
     @torch.no_grad()
     def select_action(self, batch: dict[str, Tensor], **kwargs) -> Tensor:
         """(B, action_dim): the next action of the current chunk; a new chunk when the queue is empty."""

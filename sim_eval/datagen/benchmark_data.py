@@ -54,6 +54,7 @@ KINDS = {
 _SOURCE = {"rollout": "rollout", "expert": "demo"}
 _MIX_STREAM = 0xB3
 HORIZON = 10  # the chunk horizon the manifest's bad-chunk share is counted at
+MAX_WORKERS = 64
 
 
 @dataclass(frozen=True)
@@ -67,6 +68,7 @@ class BenchmarkArgs:
     render: bool = False
     image_size: int = 64
     progress: bool = True
+    workers: int = 2  # processes that simulate (or render) episodes; not part of the data's identity
 
     def __post_init__(self) -> None:
         counts = {
@@ -76,6 +78,11 @@ class BenchmarkArgs:
             "test": (self.test, "test-bank state"),
         }
         check_generator_args(counts, self.seed, self.image_size, min_size=32, max_size=512)
+        if not isinstance(self.workers, int) or not 1 <= self.workers <= MAX_WORKERS:
+            raise ArgError(
+                f"workers={self.workers!r}: the number of simulation processes must be an integer in "
+                f"1..{MAX_WORKERS} (one per core is fastest; 1 runs in this process)"
+            )
 
 
 SPEC = {
@@ -88,6 +95,9 @@ SPEC = {
     "render": Arg(bool, False, "also render the camera (a separate pass over the cached episodes)"),
     "image_size": Arg(int, 64, "camera resolution when rendering (square, pixels)"),
     "progress": Arg(bool, True, "show progress bars"),
+    "workers": Arg(
+        int, 2, f"simulation processes, 1..{MAX_WORKERS} (episodes are identical whatever the count)"
+    ),
 }
 
 
@@ -163,10 +173,12 @@ def run_episodes(out: Path, a: BenchmarkArgs, rendered: bool, todo: list, progre
     """Simulate (or, ``rendered``, replay with the camera, checked against the unrendered cache) the
     episodes ``todo`` in one scene, one cache file each (atomic: a worker killed mid-way loses one)."""
     from sim_eval.maniskill.episode_record import load_record, save_record
+    from sim_eval.maniskill.heap import freeze_set_up_heap
     from sim_eval.maniskill.rollout import simulate_plan
     from sim_eval.maniskill.scene import make_env
 
     env = make_env(a.image_size)
+    freeze_set_up_heap()
     desc = "rendering episodes" if rendered else "simulating episodes"
     bar = progress_bar(todo, desc=desc, unit="ep", disable=not progress)
     try:
@@ -181,6 +193,35 @@ def run_episodes(out: Path, a: BenchmarkArgs, rendered: bool, todo: list, progre
         env.close()
 
 
+def run_in_processes(out: Path, a: BenchmarkArgs, rendered: bool, todo: list) -> None:
+    """:func:`run_episodes` over ``todo`` in ``a.workers`` processes, each with its own scene and every
+    ``workers``-th episode (an episode is bit-identical whichever process or order runs it: the scene is
+    rebuilt for each). Progress: the parent counts the cache files every two seconds."""
+    workers = max(1, min(a.workers, len(todo)))
+    if workers == 1:
+        run_episodes(out, a, rendered, todo, progress=a.progress)
+        return
+    import multiprocessing as mp
+    from concurrent.futures import FIRST_EXCEPTION, ProcessPoolExecutor, wait
+
+    kinds = tuple(sorted({k for k, _ in todo}))
+    verb = "rendering" if rendered else "simulating"
+    bar = progress_bar(
+        total=len(todo), desc=f"{verb} episodes ({workers} processes)", unit="ep", disable=not a.progress
+    )
+    with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool:
+        futures = [pool.submit(run_episodes, out, a, rendered, todo[w::workers]) for w in range(workers)]
+        while True:
+            done, pending = wait(futures, timeout=2.0, return_when=FIRST_EXCEPTION)
+            left = len(missing(out, a, rendered, kinds))
+            bar.update(max(len(todo) - left - bar.n, 0))
+            if not pending or any(f.exception() for f in done):
+                break
+        for f in futures:
+            f.result()  # re-raises a worker's error (e.g. a replay that diverged), naming the episode
+    bar.close()
+
+
 def _simulate(out: Path, a: BenchmarkArgs, rendered: bool, kinds: tuple[str, ...] = tuple(KINDS)) -> dict:
     """Simulate (or, ``rendered``, replay with the camera) every episode of ``kinds`` not cached yet."""
     todo = missing(out, a, rendered, kinds)
@@ -188,7 +229,7 @@ def _simulate(out: Path, a: BenchmarkArgs, rendered: bool, kinds: tuple[str, ...
     if not todo:
         return spent
     t0 = time.perf_counter()
-    run_episodes(out, a, rendered, todo, progress=a.progress)
+    run_in_processes(out, a, rendered, todo)
     spent["seconds"] = round(time.perf_counter() - t0, 2)
     return spent
 
@@ -246,11 +287,32 @@ def _summary(table) -> dict:
     }
 
 
-def build(a: BenchmarkArgs) -> dict:
-    """Generate (or reuse) everything; returns the manifest."""
+def write_kind(out: Path, a: BenchmarkArgs, kind: str, progress: bool) -> list[dict]:
+    """Write the LeRobot dataset of ``kind`` from the episode cache; returns the rollouts' table rows
+    (:func:`episode_row`; none for the experts)."""
     from sim_eval.datagen.lerobot_writer import write_dataset
+    from sim_eval.maniskill.episode_record import load_record
     from sim_eval.maniskill.features import FPS
 
+    rows: list[dict] = []
+    n = counts(a)[kind]
+
+    def records():
+        """The cached records in order; the rollouts' table rows are taken on the way (one read each)."""
+        for i in range(n):
+            record = load_record(cache_path(out, kind, i, a.render))
+            if kind == "rollout":
+                rows.append(episode_row(i, record))
+            yield record
+
+    folder, repo_id = KINDS[kind]
+    size = a.image_size if a.render else None
+    write_dataset(records(), out / folder, repo_id, FPS, size, total=n, progress=progress)
+    return rows
+
+
+def build(a: BenchmarkArgs) -> dict:
+    """Generate (or reuse) everything; returns the manifest."""
     out = Path(a.out)
     p = params(a)
     manifest_path = out / MANIFEST
@@ -269,22 +331,17 @@ def build(a: BenchmarkArgs) -> dict:
     t0 = time.perf_counter()
     import pandas as pd
 
-    from sim_eval.maniskill.episode_record import load_record
+    if a.workers >= 2 and a.experts > 0:  # the two datasets at once: LeRobot's writer is one process each
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
 
-    rows: list[dict] = []
-
-    def records(kind: str, n: int):
-        """The cached records in order; the rollouts' table rows are taken on the way (one read each)."""
-        for i in range(n):
-            record = load_record(cache_path(out, kind, i, a.render))
-            if kind == "rollout":
-                rows.append(episode_row(i, record))
-            yield record
-
-    for kind, n in (("rollout", a.rollouts), ("expert", a.experts)):
-        folder, repo_id = KINDS[kind]
-        size = a.image_size if a.render else None
-        write_dataset(records(kind, n), out / folder, repo_id, FPS, size, total=n, progress=a.progress)
+        with ProcessPoolExecutor(1, mp_context=mp.get_context("spawn")) as pool:
+            experts = pool.submit(write_kind, out, a, "expert", False)
+            rows = write_kind(out, a, "rollout", a.progress)
+            experts.result()
+    else:
+        rows = write_kind(out, a, "rollout", a.progress)
+        write_kind(out, a, "expert", a.progress)
     table = pd.DataFrame(rows)
     atomic.write_parquet(out / KINDS["rollout"][0] / EPISODES_TABLE, table)
     write_seconds = round(time.perf_counter() - t0, 2)

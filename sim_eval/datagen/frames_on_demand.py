@@ -127,36 +127,15 @@ def ensure_rendered(
 def _replay(out: Path, a: bd.BenchmarkArgs, kind: str, workers: int) -> dict:
     """Replay the missing episodes of ``kind`` with the camera, in ``workers`` processes (each with its own
     scene; lavapipe renders a frame in one thread at a time, so two processes on two cores render about
-    twice as many frames per second as one). Progress: a line every few seconds from the parent."""
+    twice as many frames per second as one)."""
+    from dataclasses import replace
+
     bd.prepare_rendered_cache(out, a)
     todo = bd.missing(out, a, rendered=True, kinds=(kind,))
     if not todo:
         return {"seconds": 0.0, "episodes": 0}
     t0 = time.perf_counter()
-    workers = max(1, min(workers, len(todo)))
-    if workers == 1:
-        bd.run_episodes(out, a, True, todo, progress=a.progress)
-        return {"seconds": round(time.perf_counter() - t0, 2), "episodes": len(todo)}
-    import multiprocessing as mp
-    from concurrent.futures import FIRST_EXCEPTION, ProcessPoolExecutor, wait
-
-    from ars.common.progress import progress_bar
-
-    shards = [todo[w::workers] for w in range(workers)]
-    bar = progress_bar(
-        total=len(todo), desc=f"rendering episodes ({workers} processes)", unit="ep", disable=not a.progress
-    )
-    with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool:
-        futures = [pool.submit(bd.run_episodes, out, a, True, shard) for shard in shards]
-        while True:
-            done, pending = wait(futures, timeout=2.0, return_when=FIRST_EXCEPTION)
-            left = len(bd.missing(out, a, rendered=True, kinds=(kind,)))
-            bar.update(len(todo) - left - bar.n)
-            if not pending or any(f.exception() for f in done):
-                break
-        for f in futures:
-            f.result()  # re-raises a worker's error (e.g. a replay that diverged), naming the episode
-    bar.close()
+    bd.run_in_processes(out, replace(a, workers=workers), True, todo)
     return {"seconds": round(time.perf_counter() - t0, 2), "episodes": len(todo)}
 
 

@@ -84,8 +84,10 @@ def run_states(
     """Roll ``loaded`` out from every state of ``states`` without a file in ``folder`` yet, writing each
     episode's file as it ends; returns the timing of this call (seconds, env steps, episodes run).
     ``videos`` maps state ids to the video file to write."""
+    from sim_eval.maniskill.heap import freeze_set_up_heap
     from sim_eval.maniskill.policy_rollout import run_episode
 
+    freeze_set_up_heap()  # the scene and the policy are loaded: each scene rebuild now collects cheaply
     done = finished_episodes(folder)
     todo = [(i, s) for i, s in states if i not in done]
     timing = {**no_timing(), "episodes": len(todo)}

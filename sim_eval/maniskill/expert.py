@@ -29,7 +29,7 @@ from sim_eval.maniskill.plan import (
     place_height,
 )
 
-StepFn = Callable[[np.ndarray], None]
+StepFn = Callable[[np.ndarray], "dict | None"]  # may return the step's info (evaluate() after it)
 MAX_ACTIONS = 180  # hard cap per episode (the env's time limit is 200)
 
 
@@ -53,7 +53,9 @@ class SceneState:
     is_grasped: bool
 
     @classmethod
-    def read(cls, env: gym.Env) -> SceneState:
+    def read(cls, env: gym.Env, info: dict | None = None) -> SceneState:
+        """The scene now; ``info`` is ``evaluate()`` of this very state when the caller has it (then the
+        grasp is read from it rather than queried from the contacts again)."""
         u = env.unwrapped
         tcp = _np(u.agent.tcp.pose.raw_pose)[0]
         tgt = _np(u.target.pose.raw_pose)[0]
@@ -67,16 +69,20 @@ class SceneState:
             other_pos=oth[:3],
             other_quat=oth[3:],
             goal_pos=np.asarray(u.goal_pos, dtype=np.float64),
-            is_grasped=bool(u.agent.is_grasping(u.target)[0]),
+            is_grasped=bool((u.agent.is_grasping(u.target) if info is None else info["is_grasped"])[0]),
         )
 
 
 class PlanRunner:
     """Executes plan segments in an env, one ``step(action)`` call per control step."""
 
-    def __init__(self, env: gym.Env, step: StepFn, max_actions: int = MAX_ACTIONS) -> None:
+    def __init__(
+        self, env: gym.Env, step: StepFn, max_actions: int = MAX_ACTIONS, info: dict | None = None
+    ) -> None:
+        """``info``: what the reset returned for the start state, if at hand (see :meth:`SceneState.read`)."""
         self.env = env
         self.step_fn = step
+        self._info = info  # evaluate() of the current state, or None: not known
         self.max_actions = max_actions
         self.n_actions = 0
         self.gripper = ee_control.GRIPPER_OPEN
@@ -90,8 +96,11 @@ class PlanRunner:
         return self.n_actions >= self.max_actions
 
     def _act(self, action: np.ndarray) -> None:
-        self.step_fn(action)
+        self._info = self.step_fn(action)
         self.n_actions += 1
+
+    def _read(self) -> SceneState:
+        return SceneState.read(self.env, self._info)
 
     def _hold_action(self, s: SceneState, hold_pos: np.ndarray, yaw: float) -> np.ndarray:
         return ee_control.pose_action(s.tcp_pos, s.tcp_quat, hold_pos, yaw, self.gripper)
@@ -107,7 +116,7 @@ class PlanRunner:
                 self._hold(seg)
 
     def _hold(self, seg: Grip | Idle | Wait) -> None:
-        s = SceneState.read(self.env)
+        s = self._read()
         hold_pos, yaw = s.tcp_pos.copy(), ee_control.gripper_yaw(s.tcp_quat)
         if isinstance(seg, Grip):
             self.gripper = seg.gripper
@@ -116,7 +125,7 @@ class PlanRunner:
             if self.exhausted:
                 return
             self._act(self._hold_action(s, hold_pos, yaw))
-            s = SceneState.read(self.env)
+            s = self._read()
 
     def _yaw_for(self, seg: Move, s: SceneState) -> float:
         current = ee_control.gripper_yaw(s.tcp_quat)
@@ -149,7 +158,7 @@ class PlanRunner:
 
     def _move(self, seg: Move) -> None:
         self.gripper = seg.gripper
-        s = SceneState.read(self.env)
+        s = self._read()
         start_pos = s.tcp_pos.copy()
         yaw = self._yaw_for(seg, s)
         for _ in range(seg.max_steps):
@@ -157,7 +166,7 @@ class PlanRunner:
             if ee_control.at_position(s.tcp_pos, point, seg.tol) or self.exhausted:
                 return
             self._act(ee_control.pose_action(s.tcp_pos, s.tcp_quat, point, yaw, self.gripper, seg.speed))
-            s = SceneState.read(self.env)
+            s = self._read()
 
 
 def run_expert(

@@ -89,29 +89,38 @@ def run_episode(
     """One episode: (success, control steps taken). Stops at the first successful step."""
     import torch
 
-    env.reset(seed=seed, options={"reconfigure": True})
+    _, info = env.reset(seed=seed, options={"reconfigure": True})
     policy.reset()
     from policy import env_state
 
     terms = env_state.parse(env_state_keys)
     cameras = list(getattr(policy.config, "image_features", {}) or {})  # image policies (pi05) see `main`
     instruction = env.unwrapped.episode_config.instruction
+    # A policy that says when it reads its input (the MLP chunk policy between two chunks does not) gets
+    # no observation built for the steps it only pops a queued action: the same actions, less work.
+    needs = getattr(policy, "needs_observation", None)
     frames = []
     success, steps = False, 0
     for steps in range(1, max_steps + 1):  # noqa: B007 - steps is the count after the loop
-        v = read_frame_values(env)
         image = render_main(env) if (video is not None or cameras) else None
         if video is not None:
             frames.append(image)
-        batch = {"observation.state": torch.as_tensor(v[state_key])[None], "task": [instruction]}
-        if terms:
-            batch["observation.environment_state"] = torch.as_tensor(env_state.compose(v, terms))[None]
-        for cam in cameras:
-            batch[cam] = torch.as_tensor(image).permute(2, 0, 1)[None].float() / 255.0
-        with torch.no_grad():
-            action = post(policy.select_action(pre(batch)))
-        env.step(np.asarray(action.reshape(-1).cpu().numpy(), dtype=np.float32))
-        if bool(env.unwrapped.evaluate()["success"][0]):
+        if needs is not None and not cameras and not needs():
+            with torch.no_grad():
+                action = post(policy.select_action({}))
+        else:
+            # ``info`` is evaluate() of this state, computed by the reset or the last step: evaluating
+            # once per step, not three times (it is deterministic in the state)
+            v = read_frame_values(env, info)
+            batch = {"observation.state": torch.as_tensor(v[state_key])[None], "task": [instruction]}
+            if terms:
+                batch["observation.environment_state"] = torch.as_tensor(env_state.compose(v, terms))[None]
+            for cam in cameras:
+                batch[cam] = torch.as_tensor(image).permute(2, 0, 1)[None].float() / 255.0
+            with torch.no_grad():
+                action = post(policy.select_action(pre(batch)))
+        info = env.step(np.asarray(action.reshape(-1).cpu().numpy(), dtype=np.float32))[4]
+        if bool(info["success"][0]):
             success = True
             break
     if video is not None:

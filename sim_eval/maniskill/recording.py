@@ -39,10 +39,15 @@ def _f32(value: float) -> np.ndarray:
     return np.asarray([value], dtype=np.float32)
 
 
-def read_frame_values(env: gym.Env) -> dict[str, np.ndarray]:
-    """State, privileged values and success of the current state, keyed by feature name."""
+def read_frame_values(env: gym.Env, info: dict | None = None) -> dict[str, np.ndarray]:
+    """State, privileged values and success of the current state, keyed by feature name.
+
+    ``info`` is the ``evaluate()`` result of this very state when the caller has it (the info dict that
+    ``env.reset`` and ``env.step`` return, computed after the step): evaluating is the costliest read
+    (four contact-impulse queries), and it is deterministic in the state, so it is not run twice."""
     u = env.unwrapped
-    info = u.evaluate()
+    if info is None:
+        info = u.evaluate()
     tcp = _row(u.agent.tcp.pose.raw_pose)
     target = _row(u.target.pose.raw_pose)
     other = _row(u.other.pose.raw_pose)
@@ -66,9 +71,11 @@ def read_frame_values(env: gym.Env) -> dict[str, np.ndarray]:
 class EpisodeRecorder:
     """Collects frames 0..T of one episode; ``timings`` holds seconds spent rendering and simulating."""
 
-    def __init__(self, env: gym.Env, render: bool = True) -> None:
+    def __init__(self, env: gym.Env, render: bool = True, info: dict | None = None) -> None:
+        """``info``: what ``env.reset`` returned for the state the episode starts in (else evaluated)."""
         self.env = env
         self.render = render
+        self._info = info  # evaluate() of the current state, from the reset or the last step
         self.columns: dict[str, list[np.ndarray]] = defaultdict(list)
         self.timings = {"render": 0.0, "simulate": 0.0}
 
@@ -77,18 +84,20 @@ class EpisodeRecorder:
         if self.render:
             self.columns[IMAGE_KEY].append(render_main(self.env))
         t1 = time.perf_counter()
-        for key, value in read_frame_values(self.env).items():
+        for key, value in read_frame_values(self.env, self._info).items():
             self.columns[key].append(value)
         self.columns[ACTION_KEY].append(np.asarray(action, dtype=np.float32))
         self.timings["render"] += t1 - t0
         self.timings["simulate"] += time.perf_counter() - t1
 
-    def step(self, action: np.ndarray) -> None:
-        """Record the current frame with ``action``, then apply it."""
+    def step(self, action: np.ndarray) -> dict:
+        """Record the current frame with ``action``, then apply it; returns the step's info (evaluate() of
+        the state it reached)."""
         self._capture(action)
         t0 = time.perf_counter()
-        self.env.step(np.asarray(action, dtype=np.float32))
+        self._info = self.env.step(np.asarray(action, dtype=np.float32))[4]
         self.timings["simulate"] += time.perf_counter() - t0
+        return self._info
 
     def finish(self) -> dict[str, np.ndarray]:
         """Record the final frame (zero action) and return the stacked columns."""

@@ -76,17 +76,17 @@ def simulate_plan(
     ``render`` the camera is never touched and the image array is a (T+1, 1, 1, 3) placeholder."""
     # Rebuilding the scene costs ~0.15 s and makes an episode bit-identical whatever ran before it
     # (PhysX keeps solver state across plain resets).
-    env.reset(seed=ep_seed, options={"reconfigure": True})
+    _, info = env.reset(seed=ep_seed, options={"reconfigure": True})
     cfg = env.unwrapped.episode_config
-    recorder = EpisodeRecorder(env, render=render)
+    recorder = EpisodeRecorder(env, render=render, info=info)
     labels: list[str] = []
     runner: PlanRunner | None = None
 
-    def step(action: np.ndarray) -> None:
+    def step(action: np.ndarray) -> dict:
         labels.append(runner.label)
-        recorder.step(action)
+        return recorder.step(action)
 
-    runner = PlanRunner(env, step, max_actions)
+    runner = PlanRunner(env, step, max_actions, info=info)
     runner.run(make_plan(cfg))
     arrays = recorder.finish()
     arrays[SEGMENT_KEY] = np.asarray([*labels, "end"])

@@ -26,6 +26,7 @@ from mani_skill.utils.structs.types import SimConfig
 from sim_eval.maniskill import success as predicates
 from sim_eval.maniskill.episode_config import GOAL_RADIUS, EpisodeConfig, sample_episode_config
 from sim_eval.maniskill.features import FPS
+from sim_eval.maniskill.grasp import grasp_flags
 from sim_eval.maniskill.objects import (
     COLOURS,
     GOAL_FILL_RGBA,
@@ -53,8 +54,7 @@ def _yaw_quat(yaw: float) -> list[float]:
     return [float(np.cos(yaw / 2)), 0.0, 0.0, float(np.sin(yaw / 2))]
 
 
-def _add_shape(builder: Any, spec: ShapeSpec) -> None:
-    material = sapien.render.RenderMaterial(base_color=[1.0, 1.0, 1.0, 1.0])
+def _add_shape(builder: Any, spec: ShapeSpec, material: sapien.render.RenderMaterial) -> None:
     if spec.kind == "box":
         builder.add_box_collision(half_size=spec.half_size)
         builder.add_box_visual(half_size=spec.half_size, material=material)
@@ -72,6 +72,8 @@ def _add_shape(builder: Any, spec: ShapeSpec) -> None:
 def _set_colour(actor: Actor, rgba: tuple[float, float, float, float]) -> None:
     for entity in actor._objs:
         body = entity.find_component_by_type(sapien.render.RenderBodyComponent)
+        if body is None:  # a scene built without a renderer (render_backend="none")
+            continue
         for shape in body.render_shapes:
             shape.material.set_base_color(list(rgba))
 
@@ -122,6 +124,7 @@ class ArsPickPlaceEnv(BaseEnv):
         self.camera_size = int(camera_size)
         self.shapes = catalogue_shapes(catalogue)
         self.episode_config: EpisodeConfig | None = None
+        self._materials: dict[str, sapien.render.RenderMaterial] = {}
         super().__init__(*args, robot_uids=robot_uids, **kwargs)
 
     # ------------------------------------------------------------------ configuration
@@ -152,7 +155,7 @@ class ArsPickPlaceEnv(BaseEnv):
         for i, (name, spec) in enumerate(sorted(self.shapes.items())):
             for slot in (0, 1):
                 builder = self.scene.create_actor_builder()
-                _add_shape(builder, spec)
+                _add_shape(builder, spec, self._material(f"{name}_{slot}", (1.0, 1.0, 1.0, 1.0)))
                 builder.initial_pose = sapien.Pose(p=self._park_position(i, slot, spec))
                 actor = builder.build(name=f"{name.replace(' ', '_')}_{slot}")
                 for body in actor._bodies:
@@ -162,6 +165,17 @@ class ArsPickPlaceEnv(BaseEnv):
         self.target = self._shape_actors[(sorted(self.shapes)[0], 0)]
         self.other = self._shape_actors[(sorted(self.shapes)[0], 1)]
 
+    def _material(self, key: str, rgba: tuple[float, float, float, float]) -> sapien.render.RenderMaterial:
+        """This env's render material ``key``, made once and reused by every rebuilt scene: making one
+        costs ~17 ms (10 per scene), and every episode rebuilds the scene. The shape actors' colours are
+        set per episode (``_set_colour``), so each actor keeps a material of its own."""
+        m = self._materials.get(key)
+        if m is None:
+            m = self._materials[key] = sapien.render.RenderMaterial(base_color=list(rgba))
+        else:  # as a new one: the last episode may have recoloured it
+            m.set_base_color(list(rgba))
+        return m
+
     def _park_position(self, index: int, slot: int, spec: ShapeSpec) -> list[float]:
         floor_z = -self.table_scene.table_height
         return [-1.2 - 0.2 * index, 1.0 + 0.2 * slot, floor_z + spec.rest_z]
@@ -169,8 +183,8 @@ class ArsPickPlaceEnv(BaseEnv):
     def _build_goal_marker(self) -> Actor:
         builder = self.scene.create_actor_builder()
         half = GOAL_THICKNESS / 2
-        rim = sapien.render.RenderMaterial(base_color=list(GOAL_RIM_RGBA))
-        fill = sapien.render.RenderMaterial(base_color=list(GOAL_FILL_RGBA))
+        rim = self._material("goal_rim", GOAL_RIM_RGBA)
+        fill = self._material("goal_fill", GOAL_FILL_RGBA)
         builder.add_cylinder_visual(pose=_X_TO_Z, radius=GOAL_RADIUS, half_length=half, material=rim)
         builder.add_cylinder_visual(
             pose=_X_TO_Z, radius=GOAL_RADIUS * 0.8, half_length=half + 1e-4, material=fill
@@ -233,13 +247,14 @@ class ArsPickPlaceEnv(BaseEnv):
         pos = self.target.pose.p.cpu().numpy()
         speed = torch.linalg.norm(self.target.linear_velocity, dim=-1).cpu().numpy()
         is_placed = predicates.placed(pos, self.goal_pos, cfg.goal_radius, self.target_rest_z, speed)
-        is_grasped = self.agent.is_grasping(self.target).cpu().numpy()
+        grasped, other_grasped = grasp_flags(self.agent, self.scene, [self.target, self.other])
+        is_grasped = grasped.cpu().numpy()
         success = predicates.succeeded(is_placed, is_grasped)
         return {
             "success": self._bool_tensor(success),
             "is_grasped": self._bool_tensor(is_grasped),
             "is_placed": self._bool_tensor(is_placed),
-            "is_other_grasped": self.agent.is_grasping(self.other),
+            "is_other_grasped": other_grasped,
         }
 
     def _get_obs_extra(self, info: dict) -> dict[str, torch.Tensor]:

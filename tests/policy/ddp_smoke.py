@@ -22,14 +22,14 @@ def main() -> None:
     demos, rollouts, out, steps = Path(sys.argv[1]), Path(sys.argv[2]), Path(sys.argv[3]), int(sys.argv[4])
     chunks = load_chunks(demos, rollouts)
     draws: list = []
-    original = sampler_module.StratifiedSampler.__iter__
+    original = sampler_module.StratifiedSampler.take_arrays  # the trainer draws a batch at a time
 
-    def recording_iter(self):
-        for pair in original(self):
-            draws.append(list(pair))
-            yield pair
+    def recording_take(self, n):
+        pool, index = original(self, n)
+        draws.extend([self.pools[int(p)], int(i)] for p, i in zip(pool, index, strict=True))
+        return pool, index
 
-    sampler_module.StratifiedSampler.__iter__ = recording_iter
+    sampler_module.StratifiedSampler.take_arrays = recording_take
     settings = TrainSettings(steps=steps, batch_size=4, save_every=1, progress=False)
     summary = train(out, build_act(chunks), pools(), chunks, settings)
     gathered = [None] * dist.get_world_size()
