@@ -16,6 +16,7 @@ import json
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -129,6 +130,8 @@ class LeRobotEpisodes:
         self.episodes = meta.episodes
         self._info_bytes = (root / "meta" / "info.json").read_bytes()
         self.videos = VideoPool()  # open video files shared by this dataset's trajectories
+        self._fingerprints: dict[int, str] = {}
+        self._views: dict[str | None, Any] = {}
 
     def __len__(self) -> int:
         return len(self.episodes)
@@ -137,19 +140,24 @@ class LeRobotEpisodes:
         """Hash of the dataset's info, this episode's length and instruction, and its recorded per-frame
         data (state, action, labels, ...), so re-recorded data changes it. Position-dependent columns
         (global indices, file offsets) are left out: moving an episode does not rescore it. Video
-        pixels are not hashed (too slow at scale); a video re-encoded under unchanged data keeps the key."""
+        pixels are not hashed (too slow at scale); a video re-encoded under unchanged data keeps the key.
+        Computed once per episode and kept (the catalog's fingerprint and each opened trajectory ask)."""
+        known = self._fingerprints.get(local)
+        if known is not None:
+            return known
         ep = self.episodes[local]
         h = hashlib.sha256(self._info_bytes)
         h.update(json.dumps([int(ep["length"]), list(ep["tasks"] or [])]).encode())
         lo, hi = self._rows(local)
-        rows = self.ds.hf_dataset.with_format("numpy")[lo:hi]
+        rows = self._numpy_view(None)[lo:hi]
         for name in sorted(set(rows) - {"index", "episode_index", "task_index"}):
             arr = np.asarray(rows[name])
             h.update(name.encode())
             h.update(
                 repr(arr.tolist()).encode() if arr.dtype == object else np.ascontiguousarray(arr).tobytes()
             )
-        return h.hexdigest()[:16]
+        self._fingerprints[local] = h.hexdigest()[:16]
+        return self._fingerprints[local]
 
     def key(self, local: int) -> EpisodeKey:
         return EpisodeKey(self.spec.name, local, self.offset + local)
@@ -186,10 +194,19 @@ class LeRobotEpisodes:
             raise TrajectoryError(f"{self.key(local)}: no per-frame feature {name!r} in the dataset")
         lo, hi = self._rows(local)
         # One numpy slice of the column: iterating rows formats each into torch tensors, ~10x slower.
-        col = self.ds.hf_dataset.with_format("numpy", columns=[name])[lo:hi][name]
+        col = self._numpy_view(name)[lo:hi][name]
         if isinstance(col, np.ndarray) and col.dtype != object:
             return col.astype(np.float64).reshape(hi - lo, -1)
         return np.stack([np.asarray(v, dtype=np.float64).reshape(-1) for v in col])
+
+    def _numpy_view(self, column: str | None):
+        """The dataset formatted as numpy (one column, or all with None), made once: making the view costs
+        ~10x a slice of it, and curation slices every episode."""
+        view = self._views.get(column)
+        if view is None:
+            columns = None if column is None else [column]
+            view = self._views[column] = self.ds.hf_dataset.with_format("numpy", columns=columns)
+        return view
 
     def open(self, local: int) -> Trajectory:
         key = self.key(local)

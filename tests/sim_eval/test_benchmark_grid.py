@@ -96,10 +96,31 @@ def test_grid_writes_results_per_state_and_the_report(grid):
     assert "2 of 2 jobs to run" in proc.stdout
 
 
+def test_the_grid_records_each_jobs_times_and_the_idle_share(grid):
+    root, _, proc = grid
+    out = root / "out"
+    timing = json.loads((out / "timing.json").read_text())
+    jobs = {j["job"]: j for j in timing["jobs"]}
+    assert set(jobs) == {"vanilla/seed_0", "privileged/seed_0"}
+    for j in jobs.values():
+        assert 0 < j["seconds"] == pytest.approx(j["end"] - j["start"], abs=0.01) and j["exit_code"] == 0
+        assert (out / "runs" / j["job"] / "job_timing.json").is_file()
+    g = timing["grid"]
+    assert g["cores"] == 2 and g["jobs"] == 2 and 0 <= g["idle_share"] <= 1
+    assert g["busy_core_s"] == pytest.approx(sum(j["seconds"] for j in jobs.values()), abs=0.05)
+    assert timing["data"]["episodes"] == 9 and timing["jobs_run"] == 2
+    assert "idle" in proc.stdout and str(out / "timing.json") in proc.stdout
+
+
 def test_a_finished_grid_only_reaggregates(grid):
     _, args, _ = grid
+    root = grid[0]
+    before = (root / "out" / "timing.json").read_text()
     proc = _run(args)
     assert proc.returncode == 0 and "0 of 2 jobs to run" in proc.stdout, proc.stderr[-2000:]
+    assert "re-aggregated in" in proc.stdout
+    assert (root / "out" / "timing.json").read_text() == before  # the timing of the run that ran jobs stays
+    assert json.loads((root / "out" / "rerun_timing.json").read_text())["jobs_run"] == 0
 
 
 def test_a_visual_scorer_renders_what_it_scores_in_the_data_step(grid, tmp_path):
