@@ -9,8 +9,9 @@ In one process, one after the other on one core (OMP_NUM_THREADS=1, as a grid jo
   and policy included: env steps/s, target >= 180 and >= 80 % of the limit;
 - limit, pinned: the bare network (MLP chunk policy, batch 256): forward + backward + gradient clip + AdamW
   on one preprocessed batch, steps/s;
-- training loop: ``policy.trainer.train`` (sampling, batch assembly, preprocessing, logging, one
-  checkpoint) on every chunk of the rollouts, steps/s, target >= 85 % of the bare network;
+- training loop: ``policy.trainer.train`` (sampling, batch assembly, preprocessing, logging, two
+  checkpoints, as a job's 6,000 steps) on every chunk of the rollouts, steps/s, target >= 85 % of the bare
+  network;
 - data generation: ``run_episodes`` (the generator's code, one process) on fresh behaviour rollouts,
   episodes/s, target >= 3; rendering: ms per frame at 64 px (the recorder's own split);
 - whole runs, read from the files the last runs wrote (``<out>/timing.json`` of ``make benchmark``):
@@ -143,10 +144,11 @@ def bare_network(pools, chunks, steps: int) -> float:
 
 
 def training_loop(pools, chunks, steps: int, out: Path) -> tuple[float, Path]:
-    """The trainer's steps/s (its own wall time: the loop and one checkpoint) and the checkpoint."""
+    """The trainer's steps/s (its own wall time: the loop and two checkpoints, as a benchmark job writes) and
+    the last checkpoint."""
     from policy.trainer import TrainSettings, train
 
-    settings = TrainSettings(steps, BATCH, steps, 0, {"rollout": 1.0}, progress=False)
+    settings = TrainSettings(steps, BATCH, steps // 2, 0, {"rollout": 1.0}, progress=False)
     s = train(out, _built(chunks), pools, chunks, settings)
     return steps / s["wall_time_s"], out / "checkpoints" / f"{steps:06d}" / "pretrained_model"
 
@@ -200,7 +202,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", default=None, help="benchmark data folder (default: a small temporary set)")
     parser.add_argument("--states", type=int, default=10, help="test-bank states to evaluate on")
-    parser.add_argument("--train-steps", type=int, default=400)
+    parser.add_argument("--train-steps", type=int, default=6000, help="the benchmark job's 6,000 by default")
     parser.add_argument("--episodes", type=int, default=20, help="rollouts to simulate for the data rate")
     parser.add_argument("--timing", default="outputs/benchmark/timing.json", help="make benchmark's timing")
     args = parser.parse_args()
@@ -214,7 +216,7 @@ def main() -> int:
         states = [(int(s["id"]), int(s["seed"])) for s in bank["states"]][: args.states]
         limit = scene_limit([s for _, s in states[:5]])
         pools, chunks = _pools_and_chunks(data)
-        bare = bare_network(pools, chunks, args.train_steps)
+        bare = bare_network(pools, chunks, min(args.train_steps, 1500))
         loop, ckpt = training_loop(pools, chunks, args.train_steps, tmp / "train")
         ev = evaluation(ckpt, states, tmp / "eval")
         eps, ms_frame = data_generation(tmp / "gen", args.episodes)

@@ -3,7 +3,8 @@
 Checkpoints every ``save_every`` steps (and at the end) in LeRobot's layout, so LeRobot tools load them:
 ``checkpoints/<step:06d>/pretrained_model/`` (config, weights, processors) and ``training_state/``
 (optimizer, scheduler, RNG, step) plus our ``sampler.json``; ``checkpoints/last`` names the newest.
-A rerun resumes from ``last`` with the same sample stream. Loss goes to TensorBoard under ``tb/``.
+A rerun resumes from ``last`` with the same sample stream. The loss of every step goes to ``loss.jsonl``, that
+of every ``TB_EVERY``-th step to TensorBoard under ``tb/``.
 
 Runs through accelerate (``policy/distributed.py``): mixed precision, and under N processes each rank
 draws its shard of the stream with batch ``batch_size / N``; rank 0 alone logs and writes checkpoints.
@@ -24,6 +25,10 @@ from ars.common import atomic
 from policy.chunk_pools import ChunkPools
 from policy.sampler import StratifiedSampler
 from policy.state_chunks import StateChunks
+
+# TensorBoard gets every TB_EVERY-th step's loss (loss.jsonl keeps every step): an event per step cost about a
+# quarter of a small policy's step on one core (its writer thread shares the core), as LeRobot's log_freq.
+TB_EVERY = 10
 
 
 @dataclass(frozen=True)
@@ -186,7 +191,7 @@ def train(out: Path, built: Any, pools: ChunkPools, chunks: StateChunks, s: Trai
         step += 1
         loss_value = float(acc.reduce(loss.detach().float(), reduction="mean"))
         history.append({"step": step, "loss": loss_value})
-        if writer is not None:
+        if writer is not None and (step % TB_EVERY == 0 or step == s.steps):
             writer.add_scalar("train/loss", loss_value, step)
         bar.update(1)
         bar.set_postfix(loss=f"{loss_value:.3f}", refresh=False)

@@ -6,7 +6,8 @@ control step, which cost ~1 ms a call on one CPU core (more than the physics of 
 does the same arithmetic, the same torch operations on the same inputs in the same order (so the same
 bits), with the contact list fetched once for all objects, the finger directions made once and only when
 needed: a finger touching nothing has zero force, below the minimum, so the answer is False without
-them. On the GPU simulator (batched contact queries) it defers to ``is_grasping`` itself.
+them. On the GPU simulator (batched contact queries), or for a robot with a test of its own, it defers to
+``is_grasping`` itself.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from typing import Any
 
 import numpy as np
 import torch
+from mani_skill.agents.robots import Panda
 from mani_skill.utils import common, sapien_utils
 
 MIN_FORCE = 0.5  # N: Panda.is_grasping's defaults
@@ -23,8 +25,8 @@ MAX_ANGLE = 85  # degrees
 
 def grasp_flags(agent: Any, scene: Any, objects: list[Any]) -> list[torch.Tensor]:
     """``[agent.is_grasping(o) for o in objects]``: one bool tensor (num_envs,) per object."""
-    if scene.gpu_sim_enabled:
-        return [agent.is_grasping(o) for o in objects]
+    if scene.gpu_sim_enabled or type(agent).is_grasping is not Panda.is_grasping:
+        return [agent.is_grasping(o) for o in objects]  # another robot's test, or batched GPU queries
     left, right = agent.finger1_link, agent.finger2_link
     contacts = scene.px.get_contacts()  # the contacts of the last simulation step
     dt = scene.px.timestep
