@@ -12,8 +12,9 @@ In one process, one after the other on one core (OMP_NUM_THREADS=1, as a grid jo
 - training loop: ``policy.trainer.train`` (sampling, batch assembly, preprocessing, logging, two
   checkpoints, as a job's 6,000 steps) on every chunk of the rollouts, steps/s, target >= 85 % of the bare
   network;
-- data generation: ``run_episodes`` (the generator's code, one process) on fresh behaviour rollouts,
-  episodes/s, target >= 3; rendering: ms per frame at 64 px (the recorder's own split);
+- data generation: ``run_episodes`` (the generator's code, one process) on the benchmark's mix (as many
+  expert episodes as behaviour rollouts), episodes/s, target >= 3; rendering: ms per frame at 64 px (the
+  recorder's own split);
 - whole runs, read from the files the last runs wrote (``<out>/timing.json`` of ``make benchmark``):
   wall time, target <= 16 min; the grid's idle core share, target <= 10 %.
 ``--data`` is the benchmark data (its rollouts and test bank); without it, a small set is generated in a
@@ -153,15 +154,27 @@ def training_loop(pools, chunks, steps: int, out: Path) -> tuple[float, Path]:
     return steps / s["wall_time_s"], out / "checkpoints" / f"{steps:06d}" / "pretrained_model"
 
 
-def evaluation(ckpt: Path, states: list[tuple[int, int]], out: Path) -> float:
-    """Env steps/s of ``run_states`` on ``states`` (resets, observation, policy and success included)."""
+def evaluation(ckpt: Path, states: list[tuple[int, int]], out: Path) -> tuple[float, float]:
+    """(env steps/s of ``run_states`` on ``states``: resets, observation, policy and success included;
+    steps/s of the scene's own ``env.step`` within it, under the policy's actions)."""
     from sim_eval.maniskill.checkpoint_eval import LoadedPolicy, run_states
     from sim_eval.maniskill.scene import make_env
 
     env = make_env(64)
+    stepping = [0.0, 0]
+    step = env.step
+
+    def timed_step(action):
+        t0 = time.perf_counter()
+        out = step(action)
+        stepping[0] += time.perf_counter() - t0
+        stepping[1] += 1
+        return out
+
+    env.step = timed_step
     t = run_states(env, LoadedPolicy.load(ckpt), states, out, "observation.state", ENV_STATE_KEYS, 120)
     env.close()
-    return t["env_steps"] / t["seconds"]
+    return t["env_steps"] / t["seconds"], stepping[1] / stepping[0]
 
 
 def data_generation(out: Path, episodes: int) -> tuple[float, float]:
@@ -171,15 +184,16 @@ def data_generation(out: Path, episodes: int) -> tuple[float, float]:
     from sim_eval.maniskill.rollout import simulate_plan
     from sim_eval.maniskill.scene import make_env
 
-    a = bd.BenchmarkArgs(out=out, rollouts=episodes, experts=1, progress=False, workers=1)
+    a = bd.BenchmarkArgs(out=out, rollouts=episodes, experts=episodes, progress=False, workers=1)
     bd._prepare_cache(out, {"bench": 1}, rendered=False)
-    todo = [("rollout", i) for i in range(episodes)]
+    # the benchmark's mix: as many expert episodes as behaviour rollouts, interleaved
+    todo = [(kind, i) for i in range(episodes // 2) for kind in ("rollout", "expert")]
     t0 = time.perf_counter()
     bd.run_episodes(out, a, False, [])  # the process's set-up (scene, heap freeze), paid once per process
     t1 = time.perf_counter()
     bd.run_episodes(out, a, False, todo)
     t2 = time.perf_counter()
-    eps = episodes / ((t2 - t1) - (t1 - t0))
+    eps = len(todo) / ((t2 - t1) - (t1 - t0))
     env = make_env(64)
     render = frames = 0.0
     for i in range(3):
@@ -203,7 +217,7 @@ def main() -> int:
     parser.add_argument("--data", default=None, help="benchmark data folder (default: a small temporary set)")
     parser.add_argument("--states", type=int, default=10, help="test-bank states to evaluate on")
     parser.add_argument("--train-steps", type=int, default=6000, help="the benchmark job's 6,000 by default")
-    parser.add_argument("--episodes", type=int, default=20, help="rollouts to simulate for the data rate")
+    parser.add_argument("--episodes", type=int, default=20, help="episodes to simulate for the data rate")
     parser.add_argument("--timing", default="outputs/benchmark/timing.json", help="make benchmark's timing")
     args = parser.parse_args()
     if args.states < 1 or args.train_steps < 50 or args.episodes < 2:
@@ -218,7 +232,7 @@ def main() -> int:
         pools, chunks = _pools_and_chunks(data)
         bare = bare_network(pools, chunks, min(args.train_steps, 1500))
         loop, ckpt = training_loop(pools, chunks, args.train_steps, tmp / "train")
-        ev = evaluation(ckpt, states, tmp / "eval")
+        ev, scene_in_eval = evaluation(ckpt, states, tmp / "eval")
         eps, ms_frame = data_generation(tmp / "gen", args.episodes)
     threads = os.environ["OMP_NUM_THREADS"]
     print(f"\nbench_grid_speed (1 process, OMP_NUM_THREADS={threads}, {os.cpu_count()} cores):")
@@ -233,6 +247,16 @@ def main() -> int:
             f">= {t['eval_steps_per_s']:.0f}, >= 80 %",
             f"{100 * ev / limit:.0f} % of the scene limit",
             ok,
+        )
+    )
+    print(
+        _row(
+            "  its env.step alone",
+            scene_in_eval,
+            "steps/s",
+            "(measured)",
+            "the scene under the policy's actions",
+            None,
         )
     )
     print(_row("limit: bare network b256", bare, "steps/s", "(pinned)", "", None))

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -46,9 +47,10 @@ def load_columns(repo_id: str, root: Path, state_key: str, env_state_keys: list[
     if missing:
         raise KeyError(f"dataset {root}: feature(s) {missing} not found; has {sorted(ds.meta.features)}")
     cols = ds.hf_dataset.with_format("numpy")
+    table = ds.hf_dataset.with_format("arrow")
 
     def stack(key: str) -> np.ndarray:
-        return np.asarray(cols[key], dtype=np.float32).reshape(len(cols), -1)
+        return column_array(table, cols, key)
 
     env = (
         env_state.compose({k: stack(k) for k in sources}, terms)
@@ -65,6 +67,25 @@ def load_columns(repo_id: str, root: Path, state_key: str, env_state_keys: list[
         np.asarray(eps["length"], dtype=np.int64),
         tasks,
     )
+
+
+def column_array(table: Any, cols: Any, key: str) -> np.ndarray:
+    """Column ``key`` of a dataset as an (N, d) float32 array. Read through Arrow (one flat buffer: ~100x
+    faster than the numpy format's per-row lists, which cost seconds a column on a benchmark dataset);
+    the numpy format's path for a column Arrow cannot flatten (nulls, ragged lists). The same values."""
+    import pyarrow as pa
+
+    arr = table[key]
+    if isinstance(arr, pa.ChunkedArray):
+        arr = arr.combine_chunks()
+    n = len(arr)
+    if arr.null_count == 0:
+        if pa.types.is_fixed_size_list(arr.type) and arr.flatten().null_count == 0:
+            flat = arr.flatten().to_numpy(zero_copy_only=False)
+            return np.asarray(flat, dtype=np.float32).reshape(n, arr.type.list_size)
+        if pa.types.is_integer(arr.type) or pa.types.is_floating(arr.type) or pa.types.is_boolean(arr.type):
+            return np.asarray(arr.to_numpy(zero_copy_only=False), dtype=np.float32).reshape(n, 1)
+    return np.asarray(cols[key], dtype=np.float32).reshape(len(cols), -1)
 
 
 def chunk_sample(c: Columns, episode: int, start: int, horizon: int) -> dict:

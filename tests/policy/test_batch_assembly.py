@@ -77,3 +77,18 @@ def test_gather_refuses_an_index_outside_its_pool():
     pools, _ = _setup()
     with pytest.raises(IndexError, match="outside pool 'demo'"):
         pools.gather(["demo", "rollout"], np.array([0]), np.array([10_000]))
+
+
+def test_columns_read_through_arrow_equal_the_numpy_format(tiny_data):
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    from policy.state_chunks import column_array
+
+    ds = LeRobotDataset("test/rollouts", root=tiny_data["rollouts"], video_backend="pyav")
+    cols, table = ds.hf_dataset.with_format("numpy"), ds.hf_dataset.with_format("arrow")
+    keys = [k for k, f in ds.meta.features.items() if f["dtype"] not in ("video", "image", "string")]
+    assert "observation.state" in keys and "next.success" in keys
+    for key in keys:
+        want = np.asarray(cols[key], dtype=np.float32).reshape(len(cols), -1)
+        got = column_array(table, cols, key)
+        assert got.dtype == want.dtype and np.array_equal(got, want), key
