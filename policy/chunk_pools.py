@@ -49,6 +49,14 @@ class ChunkPools:
             for pool, t in self.tables.items()
         }
         object.__setattr__(self, "_columns", cols)
+        # Dataset names as integer codes (a batch groups its draws by dataset without comparing strings)
+        names = sorted({str(d) for _, ds, _, _ in cols.values() for d in ds})
+        code = {n: i for i, n in enumerate(names)}
+        codes = {
+            pool: np.fromiter((code[str(d)] for d in c[1]), np.int64, len(c[1])) for pool, c in cols.items()
+        }
+        object.__setattr__(self, "_names", tuple(names))
+        object.__setattr__(self, "_codes", codes)
 
     @classmethod
     def from_selection(cls, selection: pd.DataFrame) -> ChunkPools:
@@ -79,34 +87,41 @@ class ChunkPools:
         """The chunks of a batch of draws at once: draw k is chunk ``index[k]`` of pool ``pools[pool[k]]``
         (the arrays :meth:`policy.sampler.StratifiedSampler.take_arrays` returns), in draw order."""
         n = len(pool)
-        episode = np.empty(n, dtype=np.int64)
-        dataset = np.empty(n, dtype=object)
-        local = np.empty(n, dtype=np.int64)
-        start = np.empty(n, dtype=np.int64)
+        out = [np.empty(n, dtype=np.int64) for _ in range(4)]  # episode, dataset code, local, start
         for k, name in enumerate(pools):
             m = pool == k
             if not m.any():
                 continue
-            ep, ds, loc, st = self._columns[name]
-            idx = index[m]
+            ep, _, loc, st = self._columns[name]
+            idx = index[m] if len(pools) > 1 else index
             if idx.min() < 0 or idx.max() >= len(ep):
                 raise IndexError(f"chunk {int(idx.max())} outside pool {name!r} of {len(ep)} chunks")
-            episode[m], dataset[m], local[m], start[m] = ep[idx], ds[idx], loc[idx], st[idx]
-        return ChunkBatch(episode, dataset, local, start)
+            for target, column in zip(out, (ep, self._codes[name], loc, st), strict=True):
+                if len(pools) > 1:
+                    target[m] = column[idx]
+                else:
+                    target[:] = column[idx]
+        return ChunkBatch(out[0], out[1], out[2], out[3], self._names)
 
 
 @dataclass(frozen=True)
 class ChunkBatch:
-    """A batch of kept chunks as arrays (n,): the fields of :class:`ChunkRef`, one entry per draw."""
+    """A batch of kept chunks as arrays (n,): the fields of :class:`ChunkRef`, one entry per draw (the
+    dataset as a code into ``names``)."""
 
     episode_index: np.ndarray
-    dataset: np.ndarray
+    dataset_code: np.ndarray  # index into ``names``
     dataset_episode_index: np.ndarray
     start: np.ndarray
+    names: tuple[str, ...]
+
+    @property
+    def dataset(self) -> list[str]:
+        return [self.names[c] for c in self.dataset_code.tolist()]
 
     def refs(self) -> list[ChunkRef]:
         return [
-            ChunkRef(int(e), str(d), int(i), int(s))
+            ChunkRef(int(e), d, int(i), int(s))
             for e, d, i, s in zip(
                 self.episode_index, self.dataset, self.dataset_episode_index, self.start, strict=True
             )

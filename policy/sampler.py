@@ -95,6 +95,9 @@ class StratifiedSampler:
         i = (self.position + np.arange(n, dtype=np.int64)) * self.world_size + self.rank
         self.position += n
         blocks, offset = np.divmod(i, _BLOCK)
+        if n and blocks[0] == blocks[-1]:  # the usual case: the whole batch inside one RNG block
+            bp, bi = self._block(int(blocks[0]))
+            return bp[offset], bi[offset]
         pool = np.empty(n, dtype=np.int64)
         index = np.empty(n, dtype=np.int64)
         for b in np.unique(blocks):  # ascending, so the one-block cache is rebuilt at most once per block

@@ -120,11 +120,13 @@ class StateChunks:
         stack them (numpy arrays with a leading batch axis, and the list of tasks), built with one fancy
         index per dataset instead of one sample at a time."""
         n, h = len(chunks.start), self.horizon
+        codes = chunks.dataset_code
+        single = n > 0 and codes.min() == codes.max()  # the usual case: every draw from one dataset
         tasks: list[str] = [""] * n
         out: dict = {"task": tasks}  # the key order collate gives
-        for name in dict.fromkeys(chunks.dataset.tolist()):
-            c = self.columns[name]
-            m = np.flatnonzero(chunks.dataset == name)
+        for code in [int(codes[0])] if single else np.unique(codes).tolist():
+            c = self.columns[chunks.names[code]]
+            m = slice(None) if single else np.flatnonzero(codes == code)
             ep, start = chunks.dataset_episode_index[m], chunks.start[m]
             length = c.lengths[ep]
             bad = (start < 0) | (start >= length)
@@ -142,6 +144,10 @@ class StateChunks:
                 ACTION: c.action[row0[:, None] + np.minimum(steps, last)],
                 "action_is_pad": steps > last,
             }
+            if single:
+                out.update(parts)
+                tasks[:] = [c.tasks[e] for e in ep.tolist()]
+                break
             for key, value in parts.items():
                 if key not in out:
                     out[key] = np.empty((n, *value.shape[1:]), dtype=value.dtype)

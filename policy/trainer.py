@@ -26,8 +26,8 @@ from policy.chunk_pools import ChunkPools
 from policy.sampler import StratifiedSampler
 from policy.state_chunks import StateChunks
 
-# TensorBoard gets every TB_EVERY-th step's loss (loss.jsonl keeps every step): an event per step cost about a
-# quarter of a small policy's step on one core (its writer thread shares the core), as LeRobot's log_freq.
+# TensorBoard (and the progress bar's loss) get every TB_EVERY-th step's loss; loss.jsonl keeps every step. An
+# event per step cost a tenth of a small policy's step on one core (its writer thread shares the core).
 TB_EVERY = 10
 
 
@@ -194,7 +194,8 @@ def train(out: Path, built: Any, pools: ChunkPools, chunks: StateChunks, s: Trai
         if writer is not None and (step % TB_EVERY == 0 or step == s.steps):
             writer.add_scalar("train/loss", loss_value, step)
         bar.update(1)
-        bar.set_postfix(loss=f"{loss_value:.3f}", refresh=False)
+        if step % TB_EVERY == 0:
+            bar.set_postfix(loss=f"{loss_value:.3f}", refresh=False)
         if step % s.save_every == 0 or step == s.steps:
             if main:
                 atomic.write_text(history_path, "".join(json.dumps(h) + "\n" for h in history))
