@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from sim_eval.pipeline import JOB_TIMING
+JOB_TIMING = "job_timing.json"  # what each train.py job writes in its run folder (sim_eval.pipeline)
 
 
 def read_jobs(runs: Path, since: float) -> list[dict]:

@@ -172,9 +172,6 @@ def main(cfg: DictConfig) -> int:
     return 0
 
 
-JOB_TIMING = "job_timing.json"
-
-
 def hydra_job(cfg: DictConfig) -> None:
     """One Hydra job (a single run, or one job of a ``-m`` sweep): exits with :func:`main`'s code when it is
     not 0, so a failed job fails the sweep. Its wall-clock start and end go to ``<run_dir>/job_timing.json``
@@ -185,6 +182,7 @@ def hydra_job(cfg: DictConfig) -> None:
     code = main(cfg)
     if os.environ.get("RANK", "0") == "0":
         from ars.common import atomic
+        from sim_eval.grid_timing import JOB_TIMING
 
         timing = {"start": start, "end": time.time(), "pid": os.getpid(), "exit_code": code}
         atomic.write_json(Path(str(cfg.run_dir)) / JOB_TIMING, timing)
