@@ -1,6 +1,6 @@
 # A small MLP action-chunk policy (policy/mlp_chunk, a LeRobot policy type) on robot state plus object and
-# goal positions relative to the gripper. Trains at ~120 steps/s (batch 256) on 2 cores: the policy of the curation
-# benchmark and of the demo. Chunk size = curation.horizon.
+# goal positions relative to the gripper. Trains at 154-174 steps/s (batch 256, one core per job) in the
+# benchmark grid: the policy of the curation benchmark and of the demo. Chunk size = curation.horizon.
 name: mlp_chunk
 inputs: state
 state_key: observation.state
