@@ -18,8 +18,8 @@ benchmark: setup
 	OMP_NUM_THREADS=1 $(PY) -m sim_eval.benchmark
 
 # Two test processes (pytest-xdist), one test file each at a time: module fixtures are built once, and the
-# many tests that wait on subprocesses, servers or simulators overlap (1,168 tests: 14.4 min in a fresh clone
-# on 2 cores with the curation benchmark running beside it, 2026-12-24).
+# many tests that wait on subprocesses, servers or simulators overlap (1,187 tests: 16.3 min in a fresh clone
+# on 2 cores with an evaluation process running beside it, 2026-12-24).
 test: setup
 	$(PY) -m pytest -n 2 --dist loadfile
 
